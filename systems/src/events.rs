@@ -1,0 +1,59 @@
+//! Events streamed to the host over a crossbeam channel: phase changes and progress.
+
+use bevy_ecs::resource::Resource;
+use crossbeam::channel::Sender;
+
+/// A stage of the pipeline.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Phase {
+    /// Computing the per-facet metric.
+    Metric,
+}
+
+impl Phase {
+    /// Lower-case name, as in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Phase::Metric => "metric",
+        }
+    }
+}
+
+/// What the engine tells the host.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum EngineEvent {
+    /// A phase started; `total` work items are ahead.
+    PhaseStarted {
+        /// The phase.
+        phase: Phase,
+        /// Work items in this phase.
+        total: usize,
+    },
+    /// `done` of the phase's items are finished.
+    Progress {
+        /// The phase.
+        phase: Phase,
+        /// Items finished.
+        done: usize,
+    },
+    /// A phase finished after `seconds`.
+    PhaseFinished {
+        /// The phase.
+        phase: Phase,
+        /// Wall time of the phase.
+        seconds: f64,
+    },
+}
+
+/// Where engine events go: nowhere by default; a host installs a sender to receive them.
+#[derive(Clone, Debug, Default, Resource)]
+pub struct EventSink(pub Option<Sender<EngineEvent>>);
+
+impl EventSink {
+    /// Sends `event` if a receiver is installed; a receiver that hung up is ignored.
+    pub fn send(&self, event: EngineEvent) {
+        if let Some(tx) = &self.0 {
+            let _ = tx.send(event);
+        }
+    }
+}

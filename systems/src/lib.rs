@@ -1,0 +1,56 @@
+//! # rectmesh-systems: the engine
+//!
+//! Facets and vertices of one surface are entities of a bevy_ecs [`World`](bevy_ecs::world::World);
+//! each stage of the method is a small set of systems in a [`RemeshSet`], and messages carry the dirty
+//! sets between them. A host either lets a [`Session`] own the World and the Schedule, or lends its own
+//! with [`init_world`] + [`add_systems`]. One remeshed surface per World (the dense-table invariant of
+//! [`world`]); a host with several surfaces runs several Sessions.
+//!
+//! Parallel work runs inside systems on the engine's own rayon pool ([`EnginePool`]), which the host
+//! sizes; results are identical whatever its size. The engine never prints: progress and phase
+//! changes go to an optional crossbeam channel ([`EventSink`]).
+
+pub mod events;
+pub mod messages;
+pub mod metric;
+pub mod params;
+pub mod session;
+pub mod world;
+
+pub use events::{EngineEvent, EventSink, Phase};
+pub use messages::{MetricsChanged, SurfaceChanged};
+pub use params::{EnginePool, Params};
+pub use session::{Session, SessionError};
+pub use world::{Surface, load_surface};
+
+use bevy_ecs::message::{MessageRegistry, message_update_system};
+use bevy_ecs::prelude::*;
+
+/// The phases of one engine step, in order.
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum RemeshSet {
+    /// Message buffers are swapped.
+    Messages,
+    /// Per-facet anisotropic rectangular metric (paper §3).
+    Metric,
+}
+
+/// Prepares a World (the host's or ours) for the engine: parameters, thread pool, event sink and
+/// message registrations. Existing entities and resources of the host are left alone.
+pub fn init_world(world: &mut World, params: Params) {
+    if !world.contains_resource::<EnginePool>() {
+        world.insert_resource(EnginePool::with_threads(params.threads));
+    }
+    world.insert_resource(params);
+    world.init_resource::<EventSink>();
+    world.init_resource::<metric::MetricReport>();
+    MessageRegistry::register_message::<SurfaceChanged>(world);
+    MessageRegistry::register_message::<MetricsChanged>(world);
+}
+
+/// Adds the engine's systems, in their sets, to a schedule (the host's or ours).
+pub fn add_systems(schedule: &mut Schedule) {
+    schedule.configure_sets((RemeshSet::Messages, RemeshSet::Metric).chain());
+    schedule.add_systems(message_update_system.in_set(RemeshSet::Messages));
+    schedule.add_systems(metric::metric_system.in_set(RemeshSet::Metric));
+}

@@ -1,0 +1,14 @@
+//! Messages carrying dirty sets between systems.
+
+use bevy_ecs::message::Message;
+
+/// The surface (positions and topology) was replaced: every facet's metric is stale.
+#[derive(Clone, Debug, Default, PartialEq, Eq, Message)]
+pub struct SurfaceChanged;
+
+/// The metric of these facets changed (all facets when `facets` is `None`).
+#[derive(Clone, Debug, Default, PartialEq, Eq, Message)]
+pub struct MetricsChanged {
+    /// Facet ids whose metric changed, or `None` for all.
+    pub facets: Option<Vec<u32>>,
+}

@@ -1,0 +1,43 @@
+//! Engine parameters and the thread pool.
+
+use bevy_ecs::resource::Resource;
+use rectmesh::metric::MetricParams;
+use rectmesh::smoothing::SmoothingParams;
+use std::sync::Arc;
+
+/// Parameters of a remeshing run. Defaults follow the paper.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Resource)]
+pub struct Params {
+    /// ε and the rectangle search.
+    pub metric: MetricParams,
+    /// Feature-preserving normal smoothing before the metric; `None` (the default) keeps the mesh's
+    /// own normals.
+    pub smoothing: Option<SmoothingParams>,
+    /// Worker threads of the engine's own pool; `None` uses all available cores.
+    pub threads: Option<usize>,
+}
+
+/// The rayon pool every parallel kernel of the engine runs on. A host inserts its own before
+/// [`crate::init_world`] to share or size it.
+#[derive(Clone, Debug, Resource)]
+pub struct EnginePool(pub Arc<rayon::ThreadPool>);
+
+impl EnginePool {
+    /// A pool of `threads` workers (`None`: one per available core).
+    ///
+    /// # Panics
+    /// If the operating system refuses to start threads.
+    pub fn with_threads(threads: Option<usize>) -> Self {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads.unwrap_or(0))
+            .thread_name(|i| format!("rectmesh-{i}"))
+            .build()
+            .expect("the engine's worker threads start");
+        EnginePool(Arc::new(pool))
+    }
+
+    /// Runs `f` on the pool.
+    pub fn install<R: Send>(&self, f: impl FnOnce() -> R + Send) -> R {
+        self.0.install(f)
+    }
+}

@@ -1,0 +1,84 @@
+//! A remeshing session that owns its World and Schedule.
+
+use bevy_ecs::prelude::*;
+use bevy_ecs::schedule::SingleThreadedExecutor;
+use rectmesh::TriMesh;
+use rectmesh::components::FacetId;
+use rectmesh::metric::{FacetMetric, InvalidEpsilon};
+
+use crate::params::Params;
+use crate::world::{Surface, assert_dense, load_surface};
+use crate::{add_systems, init_world};
+
+/// Why a session could not be created.
+#[derive(Debug, thiserror::Error)]
+pub enum SessionError {
+    /// ε is outside (0°, 90°).
+    #[error(transparent)]
+    InvalidEpsilon(#[from] InvalidEpsilon),
+    /// The mesh has no facets.
+    #[error("the mesh has no facets")]
+    EmptyMesh,
+}
+
+/// One surface being remeshed: a World holding its facets and vertices, and the engine's Schedule.
+///
+/// The schedule runs on a single-threaded executor (≈ 0.2 µs per run); the parallel work happens
+/// inside systems on the engine's rayon pool.
+pub struct Session {
+    world: World,
+    schedule: Schedule,
+}
+
+impl std::fmt::Debug for Session {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Session").field("world", &self.world).finish_non_exhaustive()
+    }
+}
+
+impl Session {
+    /// Builds the World for `mesh` with `params`; nothing is computed until [`Session::run`].
+    pub fn new(mesh: TriMesh, params: Params) -> Result<Self, SessionError> {
+        params.metric.validate()?;
+        if mesh.triangles.is_empty() {
+            return Err(SessionError::EmptyMesh);
+        }
+        let mut world = World::new();
+        init_world(&mut world, params);
+        load_surface(&mut world, mesh);
+        let mut schedule = Schedule::default();
+        schedule.set_executor(SingleThreadedExecutor::new());
+        add_systems(&mut schedule);
+        Ok(Session { world, schedule })
+    }
+
+    /// Runs the engine until every stage is up to date.
+    pub fn run(&mut self) {
+        self.schedule.run(&mut self.world);
+    }
+
+    /// The World, for reading components and resources.
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    /// The World, mutably (to install an [`crate::EventSink`], say).
+    pub fn world_mut(&mut self) -> &mut World {
+        &mut self.world
+    }
+
+    /// The surface.
+    pub fn surface(&self) -> &Surface {
+        self.world.resource::<Surface>()
+    }
+
+    /// A copy of every facet's metric, indexed by facet id.
+    pub fn metrics(&mut self) -> Vec<FacetMetric> {
+        let n = self.surface().mesh.facet_count();
+        let mut q = self.world.query::<(&FacetId, &FacetMetric)>();
+        let mut chunks = q.contiguous_iter(&self.world).expect("facet components are dense");
+        let Some((ids, metrics)) = chunks.next() else { return Vec::new() };
+        assert_dense(ids, n);
+        metrics.to_vec()
+    }
+}

@@ -1,0 +1,74 @@
+//! Shared helpers of the integration tests: finding the real meshes of `../shared/meshes`.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+
+/// The workspace root: the nearest ancestor of this package's manifest folder whose `Cargo.toml`
+/// declares `[workspace]`.
+pub fn workspace_root() -> PathBuf {
+    let mut dir = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    loop {
+        let manifest = dir.join("Cargo.toml");
+        if std::fs::read_to_string(&manifest).is_ok_and(|t| t.contains("[workspace]")) {
+            return dir;
+        }
+        assert!(dir.pop(), "no workspace root above {}", env!("CARGO_MANIFEST_DIR"));
+    }
+}
+
+/// The folder of real test meshes.
+///
+/// `RECTMESH_MESHES` names it (a relative path is resolved against the workspace root); unset, it is
+/// `../shared/meshes` beside the workspace. When the variable is set and the folder is missing the test
+/// fails; when it is unset and the default is missing the test says so and is skipped (`None`).
+pub fn meshes_dir() -> Option<PathBuf> {
+    let root = workspace_root();
+    match std::env::var_os("RECTMESH_MESHES") {
+        Some(value) => {
+            let path = Path::new(&value);
+            let dir = if path.is_absolute() { path.to_path_buf() } else { root.join(path) };
+            assert!(
+                dir.is_dir(),
+                "RECTMESH_MESHES is set to {} but that folder does not exist",
+                dir.display()
+            );
+            Some(dir)
+        }
+        None => {
+            let dir = root.join("../shared/meshes");
+            if dir.is_dir() {
+                Some(dir)
+            } else {
+                eprintln!(
+                    "skipped: RECTMESH_MESHES is unset and {} is missing",
+                    dir.display()
+                );
+                None
+            }
+        }
+    }
+}
+
+/// One real mesh by file name, or `None` (skip) as [`meshes_dir`] says.
+pub fn mesh_path(name: &str) -> Option<PathBuf> {
+    let path = meshes_dir()?.join(name);
+    assert!(path.is_file(), "{} is missing from the meshes folder", path.display());
+    Some(path)
+}
+
+/// Every mesh file in the meshes folder, sorted by name.
+pub fn all_mesh_paths() -> Vec<PathBuf> {
+    let Some(dir) = meshes_dir() else { return Vec::new() };
+    let mut paths: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .expect("readable meshes folder")
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            matches!(
+                p.extension().and_then(|e| e.to_str()),
+                Some("off" | "obj" | "ply" | "stl")
+            )
+        })
+        .collect();
+    paths.sort();
+    paths
+}

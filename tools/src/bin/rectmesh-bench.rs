@@ -1,0 +1,67 @@
+//! Benchmark of intake and the metric stage on the timing meshes.
+//!
+//! `cargo run --release -p rectmesh-tools --bin rectmesh-bench [-- MESH...]` prints, per mesh, the wall
+//! time of each stage at ε = 15° and the process's peak resident memory. Meshes default to `amo.off`
+//! and `rocker-arm.obj` in `RECTMESH_MESHES` (or `../shared/meshes`).
+
+use rectmesh::components::FacetGeometry;
+use rectmesh::metric::{FacetMetric, MetricInput, MetricParams, compute_metrics};
+use rectmesh::topology::Topology;
+use std::path::PathBuf;
+use std::time::Instant;
+
+fn peak_rss_mib() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kib: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib / 1024.0)
+}
+
+fn main() {
+    let dir = std::env::var_os("RECTMESH_MESHES")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from("../shared/meshes"));
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let paths: Vec<PathBuf> = if args.is_empty() {
+        vec![dir.join("amo.off"), dir.join("rocker-arm.obj")]
+    } else {
+        args.iter().map(PathBuf::from).collect()
+    };
+    let threads = rayon::current_num_threads();
+    println!("threads: {threads}");
+    for path in paths {
+        let t0 = Instant::now();
+        let loaded = match rectmesh::io::load(&path) {
+            Ok(l) => l,
+            Err(e) => {
+                eprintln!("{e}");
+                std::process::exit(3);
+            }
+        };
+        let load = t0.elapsed().as_secs_f64();
+        let mesh = &loaded.mesh;
+        let t1 = Instant::now();
+        let topology = Topology::new(mesh);
+        let geometry = FacetGeometry::of_mesh(mesh, &topology);
+        let setup = t1.elapsed().as_secs_f64();
+        let input = MetricInput::new(&mesh.positions, &mesh.triangles, &geometry, &topology);
+        let params = MetricParams::default();
+        let mut metrics = vec![FacetMetric::default(); mesh.facet_count()];
+        let t2 = Instant::now();
+        let stats = compute_metrics(&input, &params, &mut metrics, &|_| {});
+        let metric = t2.elapsed().as_secs_f64();
+        println!(
+            "{}: {} facets | load {:.3} s | topology+geometry {:.3} s | metric {:.3} s ({} floods, {} shared, {} facets visited, {} fallbacks) | peak RSS {:.0} MiB",
+            path.display(),
+            mesh.facet_count(),
+            load,
+            setup,
+            metric,
+            stats.floods,
+            stats.shared_facets,
+            stats.facets_visited,
+            stats.fallbacks,
+            peak_rss_mib().unwrap_or(f64::NAN),
+        );
+    }
+}

@@ -1,0 +1,116 @@
+//! `rectmesh`: anisotropic polygonal surface remeshing from the command line.
+//!
+//! Exit codes: 0 success; 2 usage error (bad flags or values); 3 the input mesh was refused;
+//! 4 an output could not be written; 1 anything else.
+
+mod progress;
+mod report;
+mod run;
+
+use clap::{Parser, Subcommand, ValueEnum};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+const EXAMPLES: &str = "\
+Examples:
+  rectmesh                                   remesh the built-in CAD-like part into ./rectmesh-out/
+  rectmesh remesh part.obj --until metric --report report.json --metric-csv metric.csv
+  rectmesh remesh scan.ply --until metric --epsilon 10 --smooth-normals --threads 2
+  rectmesh shape torus --resolution 48 -o torus.off
+  rectmesh shape box --jitter 0.3 -o box.obj";
+
+/// Anisotropic polygonal surface remeshing with a rectangular metric (Pellenard, Morvan, Alliez).
+///
+/// With no command, runs every stage built so far on the built-in CAD-like part and writes the
+/// results into ./rectmesh-out/.
+#[derive(Debug, Parser)]
+#[command(name = "rectmesh", version, after_help = EXAMPLES)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+    /// Print nothing but errors.
+    #[arg(long, short, global = true)]
+    quiet: bool,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Remesh a triangle mesh (OBJ, OFF, PLY or STL).
+    #[command(after_help = EXAMPLES)]
+    Remesh(RemeshArgs),
+    /// Write a built-in shape as a triangle mesh.
+    #[command(after_help = EXAMPLES)]
+    Shape(ShapeArgs),
+}
+
+/// The stage after which `remesh` stops.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum Until {
+    /// The per-facet anisotropic rectangular metric (paper §3).
+    Metric,
+}
+
+#[derive(Debug, clap::Args)]
+struct RemeshArgs {
+    /// The input triangle mesh.
+    input: PathBuf,
+    /// Stop after this stage.
+    #[arg(long, value_enum)]
+    until: Until,
+    /// ε, the normal-deviation tolerance in degrees, in (0, 90).
+    #[arg(long, default_value_t = 15.0, value_name = "DEG")]
+    epsilon: f64,
+    /// Smooth facet normals (feature-preserving) before the metric, for noisy scans.
+    #[arg(long)]
+    smooth_normals: bool,
+    /// Strength of the normal smoothing, in (0, 1].
+    #[arg(long, default_value_t = 1.0, value_name = "S", requires = "smooth_normals")]
+    smooth_strength: f64,
+    /// Worker threads (default: all cores).
+    #[arg(long, value_name = "N")]
+    threads: Option<usize>,
+    /// Write the JSON report here.
+    #[arg(long, value_name = "FILE.json")]
+    report: Option<PathBuf>,
+    /// Write the per-facet metric as CSV here.
+    #[arg(long, value_name = "FILE.csv")]
+    metric_csv: Option<PathBuf>,
+    /// Print the JSON report on standard output instead of the human summary.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Debug, clap::Args)]
+struct ShapeArgs {
+    /// The shape: box, cylinder, capped-cylinder, torus, capsule, ellipsoid, sphere, cone, saddle,
+    /// cad-part, plane-with-hole, strip.
+    name: String,
+    /// Tessellation resolution (segments along the main circumference or side).
+    #[arg(long, default_value_t = 32, value_name = "N")]
+    resolution: u32,
+    /// Irregular tessellation: vertex jitter as a fraction of the local edge length, in [0, 0.45].
+    #[arg(long, default_value_t = 0.0, value_name = "J")]
+    jitter: f64,
+    /// Seed of the jitter.
+    #[arg(long, default_value_t = 1, value_name = "S")]
+    seed: u64,
+    /// Output mesh (.obj, .off, .ply or .stl).
+    #[arg(short, long, value_name = "FILE")]
+    output: PathBuf,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        None => run::default_job(cli.quiet),
+        Some(Command::Remesh(args)) => run::remesh(&args, cli.quiet),
+        Some(Command::Shape(args)) => run::shape(&args, cli.quiet),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("rectmesh: error: {e}");
+            ExitCode::from(e.exit_code())
+        }
+    }
+}

@@ -1,0 +1,54 @@
+//! A progress bar on standard error fed by the engine's event channel; it appears only when the work
+//! lasts more than a second, and never when standard error is not a terminal or `--quiet` is given.
+
+use crossbeam::channel::Receiver;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rectmesh_systems::EngineEvent;
+use std::io::IsTerminal;
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+/// Drains engine events on a thread of its own until the sender side hangs up.
+pub fn spawn(events: Receiver<EngineEvent>, quiet: bool) -> JoinHandle<()> {
+    let visible = !quiet && std::io::stderr().is_terminal();
+    std::thread::spawn(move || {
+        let mut bar: Option<ProgressBar> = None;
+        let mut phase_start = Instant::now();
+        let mut total = 0usize;
+        let mut phase_name = "";
+        for event in events {
+            match event {
+                EngineEvent::PhaseStarted { phase, total: t } => {
+                    phase_start = Instant::now();
+                    total = t;
+                    phase_name = phase.name();
+                }
+                EngineEvent::Progress { done, .. } => {
+                    if visible && bar.is_none() && phase_start.elapsed() > Duration::from_secs(1) {
+                        let b = ProgressBar::with_draw_target(
+                            Some(total as u64),
+                            ProgressDrawTarget::stderr(),
+                        );
+                        b.set_style(
+                            ProgressStyle::with_template(
+                                "{prefix:>8} [{bar:40}] {pos}/{len} facets, {eta} left",
+                            )
+                            .unwrap_or_else(|_| ProgressStyle::default_bar())
+                            .progress_chars("=> "),
+                        );
+                        b.set_prefix(phase_name);
+                        bar = Some(b);
+                    }
+                    if let Some(b) = &bar {
+                        b.set_position(done as u64);
+                    }
+                }
+                EngineEvent::PhaseFinished { .. } => {
+                    if let Some(b) = bar.take() {
+                        b.finish_and_clear();
+                    }
+                }
+            }
+        }
+    })
+}

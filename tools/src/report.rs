@@ -1,0 +1,138 @@
+//! The JSON report and the per-facet metric CSV.
+
+use rectmesh::io::IntakeReport;
+use rectmesh::metric::{FacetMetric, MetricStats};
+use serde::Serialize;
+use std::io::Write;
+
+/// The machine-readable report (`--report FILE.json`). Every key is documented in `docs/report.md`.
+#[derive(Debug, Serialize)]
+pub struct Report {
+    pub input: InputReport,
+    pub params: ParamsReport,
+    pub timings_s: Timings,
+    pub metric: MetricSummary,
+}
+
+#[derive(Debug, Serialize)]
+pub struct InputReport {
+    pub path: String,
+    pub format: String,
+    /// Facets after repair.
+    pub facets: usize,
+    /// Facets as read, after triangulation.
+    pub facets_in_file: usize,
+    pub vertices: usize,
+    pub vertices_in_file: usize,
+    pub polygons_triangulated: usize,
+    pub repairs: rectmesh::io::Repairs,
+}
+
+impl InputReport {
+    pub fn new(path: String, intake: &IntakeReport, facets: usize, vertices: usize) -> Self {
+        InputReport {
+            path,
+            format: intake.format.clone(),
+            facets,
+            facets_in_file: intake.facets_in_file,
+            vertices,
+            vertices_in_file: intake.vertices_in_file,
+            polygons_triangulated: intake.polygons_triangulated,
+            repairs: intake.repairs.clone(),
+        }
+    }
+}
+
+#[derive(Debug, Serialize)]
+pub struct ParamsReport {
+    pub epsilon_deg: f64,
+    pub smooth_normals: bool,
+    pub smooth_strength: Option<f64>,
+    pub threads: usize,
+    pub until: &'static str,
+}
+
+#[derive(Debug, Default, Serialize)]
+pub struct Timings {
+    pub load: f64,
+    pub metric: f64,
+    pub total: f64,
+}
+
+/// Distribution summary of a positive quantity.
+#[derive(Debug, Serialize)]
+pub struct Distribution {
+    pub min: f64,
+    pub median: f64,
+    pub p90: f64,
+    pub max: f64,
+    pub mean: f64,
+}
+
+impl Distribution {
+    pub fn of(mut values: Vec<f64>) -> Self {
+        values.retain(|v| v.is_finite());
+        if values.is_empty() {
+            return Distribution { min: f64::NAN, median: f64::NAN, p90: f64::NAN, max: f64::NAN, mean: f64::NAN };
+        }
+        values.sort_by(f64::total_cmp);
+        let at = |p: f64| values[((values.len() - 1) as f64 * p).round() as usize];
+        Distribution {
+            min: values[0],
+            median: at(0.5),
+            p90: at(0.9),
+            max: values[values.len() - 1],
+            mean: values.iter().sum::<f64>() / values.len() as f64,
+        }
+    }
+}
+
+#[derive(Debug, Serialize)]
+pub struct MetricSummary {
+    /// |u| / |v| with |u| ≥ |v|.
+    pub aspect_ratio: Distribution,
+    /// Rectangle area 4|u||v| relative to the mean facet area.
+    pub area_in_facets: Distribution,
+    pub floods: usize,
+    pub shared_facets: usize,
+    pub facets_visited: usize,
+    pub fallbacks: usize,
+}
+
+impl MetricSummary {
+    pub fn new(metrics: &[FacetMetric], stats: &MetricStats, mean_facet_area: f64) -> Self {
+        MetricSummary {
+            aspect_ratio: Distribution::of(metrics.iter().map(FacetMetric::aspect_ratio).collect()),
+            area_in_facets: Distribution::of(
+                metrics.iter().map(|m| m.area() / mean_facet_area).collect(),
+            ),
+            floods: stats.floods,
+            shared_facets: stats.shared_facets,
+            facets_visited: stats.facets_visited,
+            fallbacks: stats.fallbacks,
+        }
+    }
+}
+
+/// Writes the metric CSV: one row per facet, `facet` being the facet's index in the file's
+/// triangulated face order, then centroid p, unit normal n, rectangle centre Γ = g and the half-axis
+/// vectors u and v.
+pub fn write_metric_csv(
+    out: &mut dyn Write,
+    facet_origin: &[u32],
+    geometry: &[rectmesh::components::FacetGeometry],
+    metrics: &[FacetMetric],
+) -> std::io::Result<()> {
+    let mut w = std::io::BufWriter::new(out);
+    writeln!(w, "facet,px,py,pz,nx,ny,nz,gx,gy,gz,ux,uy,uz,vx,vy,vz")?;
+    for ((origin, g), m) in facet_origin.iter().zip(geometry).zip(metrics) {
+        let (p, n) = (g.centroid, g.normal);
+        writeln!(
+            w,
+            "{origin},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            p.x, p.y, p.z, n.x, n.y, n.z, m.center.x, m.center.y, m.center.z, m.u.x, m.u.y, m.u.z,
+            m.v.x, m.v.y, m.v.z
+        )?;
+    }
+    w.flush()
+}

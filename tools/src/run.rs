@@ -1,0 +1,290 @@
+//! The commands.
+
+use crate::report::{InputReport, MetricSummary, ParamsReport, Report, Timings, write_metric_csv};
+use crate::{RemeshArgs, ShapeArgs, Until};
+use rectmesh::components::{FacetGeometry, FacetId};
+use rectmesh::io::{IntakeReport, LoadedMesh, MeshError, write_atomically, write_tri_mesh};
+use rectmesh::metric::MetricParams;
+use rectmesh::shapes::{Shape, ShapeParams, generate};
+use rectmesh::smoothing::SmoothingParams;
+use rectmesh_systems::metric::MetricReport;
+use rectmesh_systems::{EventSink, Params, Session, SessionError};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// A failed command, with the exit code it maps to.
+#[derive(Debug, thiserror::Error)]
+pub enum CliError {
+    #[error("{0}")]
+    Usage(String),
+    #[error(transparent)]
+    Input(#[from] MeshError),
+    #[error(transparent)]
+    Session(#[from] SessionError),
+    #[error("cannot write {path}: {source}")]
+    Output { path: PathBuf, source: std::io::Error },
+}
+
+impl CliError {
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            CliError::Usage(_) | CliError::Session(SessionError::InvalidEpsilon(_)) => 2,
+            CliError::Input(MeshError::Write { .. }) | CliError::Output { .. } => 4,
+            CliError::Input(_) | CliError::Session(_) => 3,
+        }
+    }
+}
+
+/// Refuses an output path that is the input file itself.
+fn check_not_input(output: &Path, input: Option<&Path>) -> Result<(), CliError> {
+    let Some(input) = input else { return Ok(()) };
+    if let (Ok(a), Ok(b)) = (output.canonicalize(), input.canonicalize())
+        && a == b
+    {
+        return Err(CliError::Usage(format!(
+            "refusing to overwrite the input {} with an output",
+            input.display()
+        )));
+    }
+    Ok(())
+}
+
+fn write_file(
+    path: &Path,
+    input: Option<&Path>,
+    write: impl FnOnce(&mut dyn std::io::Write) -> std::io::Result<()>,
+) -> Result<(), CliError> {
+    check_not_input(path, input)?;
+    write_atomically(path, write).map_err(|source| CliError::Output { path: path.into(), source })
+}
+
+/// What one remeshing run produced, for the report and the summary.
+struct RunOutcome {
+    report: Report,
+    csv: Vec<u8>,
+}
+
+struct RunInput {
+    loaded: LoadedMesh,
+    label: String,
+    epsilon_deg: f64,
+    smoothing: Option<SmoothingParams>,
+    threads: Option<usize>,
+    until: Until,
+    load_seconds: f64,
+    quiet: bool,
+    started: Instant,
+    want_csv: bool,
+}
+
+fn run_pipeline(run: RunInput) -> Result<RunOutcome, CliError> {
+    let params = Params {
+        metric: MetricParams { epsilon_deg: run.epsilon_deg, ..MetricParams::default() },
+        smoothing: run.smoothing,
+        threads: run.threads,
+    };
+    let LoadedMesh { mesh, facet_origin, report: intake } = run.loaded;
+    let (facets, vertices) = (mesh.facet_count(), mesh.vertex_count());
+    let mut session = Session::new(mesh, params)?;
+    let (tx, rx) = crossbeam::channel::unbounded();
+    session.world_mut().insert_resource(EventSink(Some(tx)));
+    let bar = crate::progress::spawn(rx, run.quiet);
+    session.run();
+    session.world_mut().insert_resource(EventSink(None));
+    let _ = bar.join();
+
+    let metrics = session.metrics();
+    let metric_report = *session.world().resource::<MetricReport>();
+    let geometry = facet_geometry(&mut session);
+    let mean_area = geometry.iter().map(|g| g.area).sum::<f64>() / geometry.len().max(1) as f64;
+    let threads = session.world().resource::<rectmesh_systems::EnginePool>().0.current_num_threads();
+    let mut csv = Vec::new();
+    if run.want_csv {
+        write_metric_csv(&mut csv, &facet_origin, &geometry, &metrics)
+            .map_err(|source| CliError::Output { path: "metric CSV".into(), source })?;
+    }
+    let report = Report {
+        input: InputReport::new(run.label, &intake, facets, vertices),
+        params: ParamsReport {
+            epsilon_deg: run.epsilon_deg,
+            smooth_normals: run.smoothing.is_some(),
+            smooth_strength: run.smoothing.map(|s| s.strength),
+            threads,
+            until: match run.until {
+                Until::Metric => "metric",
+            },
+        },
+        timings_s: Timings {
+            load: run.load_seconds,
+            metric: metric_report.seconds,
+            total: run.started.elapsed().as_secs_f64(),
+        },
+        metric: MetricSummary::new(&metrics, &metric_report.stats, mean_area),
+    };
+    Ok(RunOutcome { report, csv })
+}
+
+fn facet_geometry(session: &mut Session) -> Vec<FacetGeometry> {
+    let world = session.world_mut();
+    let mut q = world.query::<(&FacetId, &FacetGeometry)>();
+    let mut chunks = q.contiguous_iter(world).expect("facet components are dense");
+    chunks.next().map(|(_, g)| g.to_vec()).unwrap_or_default()
+}
+
+fn summary(report: &Report) -> String {
+    let m = &report.metric;
+    format!(
+        "{}: {} facets ({} in file), {} vertices; metric at ε = {}° in {:.2} s: aspect ratio median {:.2}, max {:.1}; {} floods for {} facets",
+        report.input.path,
+        report.input.facets,
+        report.input.facets_in_file,
+        report.input.vertices,
+        report.params.epsilon_deg,
+        report.timings_s.metric,
+        m.aspect_ratio.median,
+        m.aspect_ratio.max,
+        m.floods,
+        report.input.facets,
+    )
+}
+
+fn smoothing_of(enabled: bool, strength: f64) -> Result<Option<SmoothingParams>, CliError> {
+    if !enabled {
+        return Ok(None);
+    }
+    if !(strength > 0.0 && strength <= 1.0) {
+        return Err(CliError::Usage(format!("--smooth-strength must lie in (0, 1], got {strength}")));
+    }
+    Ok(Some(SmoothingParams { strength, ..SmoothingParams::default() }))
+}
+
+fn check_epsilon(epsilon: f64) -> Result<(), CliError> {
+    MetricParams { epsilon_deg: epsilon, ..MetricParams::default() }
+        .validate()
+        .map_err(|e| CliError::Usage(format!("--epsilon: {e}")))
+}
+
+fn check_threads(threads: Option<usize>) -> Result<(), CliError> {
+    match threads {
+        Some(0) => Err(CliError::Usage("--threads must be at least 1".into())),
+        _ => Ok(()),
+    }
+}
+
+pub fn remesh(args: &RemeshArgs, quiet: bool) -> Result<(), CliError> {
+    let started = Instant::now();
+    check_epsilon(args.epsilon)?;
+    check_threads(args.threads)?;
+    let smoothing = smoothing_of(args.smooth_normals, args.smooth_strength)?;
+    for out in [&args.report, &args.metric_csv].into_iter().flatten() {
+        check_not_input(out, Some(&args.input))?;
+    }
+    let loaded = rectmesh::io::load(&args.input)?;
+    let load_seconds = started.elapsed().as_secs_f64();
+    let outcome = run_pipeline(RunInput {
+        loaded,
+        label: args.input.display().to_string(),
+        epsilon_deg: args.epsilon,
+        smoothing,
+        threads: args.threads,
+        until: args.until,
+        load_seconds,
+        quiet,
+        started,
+        want_csv: args.metric_csv.is_some(),
+    })?;
+    if let Some(path) = &args.metric_csv {
+        write_file(path, Some(&args.input), |w| w.write_all(&outcome.csv))?;
+    }
+    let json = serde_json::to_string_pretty(&outcome.report).expect("the report serialises");
+    if let Some(path) = &args.report {
+        write_file(path, Some(&args.input), |w| w.write_all(json.as_bytes()))?;
+    }
+    if args.json {
+        println!("{json}");
+    } else if !quiet {
+        println!("{}", summary(&outcome.report));
+    }
+    Ok(())
+}
+
+pub fn shape(args: &ShapeArgs, quiet: bool) -> Result<(), CliError> {
+    let shape = Shape::from_name(&args.name).ok_or_else(|| {
+        let names: Vec<&str> = Shape::ALL.iter().map(|s| s.name()).collect();
+        CliError::Usage(format!("unknown shape {:?}; expected one of: {}", args.name, names.join(", ")))
+    })?;
+    if args.resolution == 0 || args.resolution > 4096 {
+        return Err(CliError::Usage(format!("--resolution must lie in 1..=4096, got {}", args.resolution)));
+    }
+    if !(0.0..=0.45).contains(&args.jitter) {
+        return Err(CliError::Usage(format!("--jitter must lie in [0, 0.45], got {}", args.jitter)));
+    }
+    let mesh = generate(
+        shape,
+        &ShapeParams { resolution: args.resolution, jitter: args.jitter, seed: args.seed },
+    );
+    write_tri_mesh(&args.output, &mesh)?;
+    if !quiet {
+        println!(
+            "{}: {} {} facets, {} vertices",
+            args.output.display(),
+            shape.name(),
+            mesh.facet_count(),
+            mesh.vertex_count()
+        );
+    }
+    Ok(())
+}
+
+/// `rectmesh` with no arguments: every stage built so far on the built-in CAD-like part, outputs in
+/// `./rectmesh-out/`.
+pub fn default_job(quiet: bool) -> Result<(), CliError> {
+    let started = Instant::now();
+    let dir = PathBuf::from("rectmesh-out");
+    std::fs::create_dir_all(&dir).map_err(|source| CliError::Output { path: dir.clone(), source })?;
+    let shape = Shape::CadPart;
+    let mesh = generate(shape, &ShapeParams::default());
+    let input_path = dir.join("input-cad-part.obj");
+    write_tri_mesh(&input_path, &mesh)?;
+    let facets = mesh.facet_count();
+    let loaded = LoadedMesh {
+        facet_origin: (0..facets as u32).collect(),
+        report: IntakeReport {
+            format: "built-in".into(),
+            facets_in_file: facets,
+            vertices_in_file: mesh.vertex_count(),
+            polygons_triangulated: 0,
+            repairs: Default::default(),
+        },
+        mesh,
+    };
+    let outcome = run_pipeline(RunInput {
+        loaded,
+        label: format!("built-in {}", shape.name()),
+        epsilon_deg: 15.0,
+        smoothing: None,
+        threads: None,
+        until: Until::Metric,
+        load_seconds: started.elapsed().as_secs_f64(),
+        quiet,
+        started,
+        want_csv: true,
+    })?;
+    let report_path = dir.join("report.json");
+    let csv_path = dir.join("metric.csv");
+    let json = serde_json::to_string_pretty(&outcome.report).expect("the report serialises");
+    write_file(&report_path, None, |w| w.write_all(json.as_bytes()))?;
+    write_file(&csv_path, None, |w| w.write_all(&outcome.csv))?;
+    if !quiet {
+        println!("{}", summary(&outcome.report));
+        println!("wrote:");
+        for (path, what) in [
+            (&input_path, "the input triangle mesh"),
+            (&report_path, "the JSON report"),
+            (&csv_path, "the per-facet metric (CSV)"),
+        ] {
+            println!("  {:<32} {what}", path.display());
+        }
+    }
+    Ok(())
+}
