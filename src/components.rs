@@ -43,7 +43,10 @@ pub struct Conformity(pub f64);
 impl FacetGeometry {
     /// The geometry of every facet of `mesh`. A facet too small to have a normal (its vector area
     /// vanishes) gets the normal of its largest-area edge neighbour, or +z if it has none.
-    pub fn of_mesh(mesh: &crate::TriMesh, topology: &crate::topology::Topology) -> Vec<FacetGeometry> {
+    pub fn of_mesh(
+        mesh: &crate::TriMesh,
+        topology: &crate::topology::Topology,
+    ) -> Vec<FacetGeometry> {
         let mut out: Vec<FacetGeometry> = (0..mesh.facet_count())
             .map(|f| {
                 let a = mesh.facet_vector_area(f);

@@ -13,8 +13,8 @@
 pub mod components;
 pub mod io;
 pub mod mesh;
-pub mod rng;
 pub mod metric;
+pub mod rng;
 pub mod shapes;
 pub mod smoothing;
 pub mod topology;

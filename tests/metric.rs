@@ -23,18 +23,37 @@ struct Computed {
 fn compute_on(mesh: TriMesh, epsilon_deg: f64, threads: usize) -> Computed {
     let topology = Topology::new(&mesh);
     let geometry = FacetGeometry::of_mesh(&mesh, &topology);
-    let params = MetricParams { epsilon_deg, ..MetricParams::default() };
+    let params = MetricParams {
+        epsilon_deg,
+        ..MetricParams::default()
+    };
     let mut metrics = vec![FacetMetric::default(); mesh.facet_count()];
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
     let stats = pool.install(|| {
         let input = MetricInput::new(&mesh.positions, &mesh.triangles, &geometry, &topology);
         compute_metrics(&input, &params, &mut metrics, &|_| {})
     });
-    Computed { mesh, topology, geometry, metrics, stats }
+    Computed {
+        mesh,
+        topology,
+        geometry,
+        metrics,
+        stats,
+    }
 }
 
 fn shape(shape: Shape, resolution: u32, jitter: f64) -> TriMesh {
-    generate(shape, &ShapeParams { resolution, jitter, seed: 7 })
+    generate(
+        shape,
+        &ShapeParams {
+            resolution,
+            jitter,
+            seed: 7,
+        },
+    )
 }
 
 /// The box is 2 × 1.5 × 1, centred: the face a facet lies on, as (centre, area, corner points).
@@ -59,7 +78,10 @@ fn box_face(normal: DVec3) -> (DVec3, f64, [DVec3; 4]) {
 fn box_rectangles_are_whole_faces() {
     for (resolution, jitter) in [(2, 0.0), (7, 0.0), (16, 0.0), (5, 0.3), (12, 0.4)] {
         let c = compute_on(shape(Shape::Box, resolution, jitter), 15.0, 1);
-        assert_eq!(c.stats.floods, 6, "one flood per planar face (resolution {resolution})");
+        assert_eq!(
+            c.stats.floods, 6,
+            "one flood per planar face (resolution {resolution})"
+        );
         for (f, m) in c.metrics.iter().enumerate() {
             let (centre, area, corners) = box_face(c.geometry[f].normal);
             assert!(
@@ -67,15 +89,28 @@ fn box_rectangles_are_whole_faces() {
                 "facet {f}: rectangle area {} vs face area {area}",
                 m.area()
             );
-            assert!(m.center.distance(centre) < 1e-9, "facet {f}: Γ {} vs {centre}", m.center);
+            assert!(
+                m.center.distance(centre) < 1e-9,
+                "facet {f}: Γ {} vs {centre}",
+                m.center
+            );
             let got: HashSet<[u64; 3]> = m
                 .corners
                 .iter()
-                .map(|&v| c.mesh.positions[v as usize].to_array().map(|x| (x + 0.0).to_bits()))
+                .map(|&v| {
+                    c.mesh.positions[v as usize]
+                        .to_array()
+                        .map(|x| (x + 0.0).to_bits())
+                })
                 .collect();
-            let want: HashSet<[u64; 3]> =
-                corners.iter().map(|p| p.to_array().map(|x| (x + 0.0).to_bits())).collect();
-            assert_eq!(got, want, "facet {f}: corner vertices are the face's corners");
+            let want: HashSet<[u64; 3]> = corners
+                .iter()
+                .map(|p| p.to_array().map(|x| (x + 0.0).to_bits()))
+                .collect();
+            assert_eq!(
+                got, want,
+                "facet {f}: corner vertices are the face's corners"
+            );
             assert!(m.u.length() >= m.v.length());
             assert!(m.u.cross(m.v).dot(m.normal) > 0.0, "u × v along n̄");
         }
@@ -95,21 +130,40 @@ fn capped_cylinder_rectangles_span_the_height() {
         let p = 360.0 / n as f64;
         let theta = ((epsilon / p).floor() * p + p / 2.0).to_radians();
         let eps = epsilon.to_radians();
-        let (lo, hi) = (h / (2.0 * r * eps.sin()), h / (2.0 * r * (eps - p.to_radians() / 2.0).sin()));
+        let (lo, hi) = (
+            h / (2.0 * r * eps.sin()),
+            h / (2.0 * r * (eps - p.to_radians() / 2.0).sin()),
+        );
         let mut side = 0;
         for (f, m) in c.metrics.iter().enumerate() {
             if c.geometry[f].normal.z.abs() > 1e-6 {
                 continue;
             }
             side += 1;
-            assert!(m.u.normalize().z.abs() > 1.0 - 1e-9, "facet {f}: u is along the axis: {}", m.u);
-            assert!((2.0 * m.u.length() - h).abs() < 1e-6 * h, "facet {f}: spans the height");
+            assert!(
+                m.u.normalize().z.abs() > 1.0 - 1e-9,
+                "facet {f}: u is along the axis: {}",
+                m.u
+            );
+            assert!(
+                (2.0 * m.u.length() - h).abs() < 1e-6 * h,
+                "facet {f}: spans the height"
+            );
             let aspect = m.aspect_ratio();
             let predicted = h / (2.0 * r * theta.sin());
-            assert!((aspect - predicted).abs() < 1e-3 * predicted, "facet {f}: aspect {aspect} vs {predicted}");
-            assert!(aspect >= lo * (1.0 - 1e-6) && aspect <= hi * (1.0 + 1e-6), "facet {f}: {aspect} not in [{lo}, {hi}]");
+            assert!(
+                (aspect - predicted).abs() < 1e-3 * predicted,
+                "facet {f}: aspect {aspect} vs {predicted}"
+            );
+            assert!(
+                aspect >= lo * (1.0 - 1e-6) && aspect <= hi * (1.0 + 1e-6),
+                "facet {f}: {aspect} not in [{lo}, {hi}]"
+            );
             if p <= epsilon / 10.0 {
-                assert!((aspect - lo).abs() <= 0.1 * lo, "facet {f}: within 10% of H/(2r sin ε)");
+                assert!(
+                    (aspect - lo).abs() <= 0.1 * lo,
+                    "facet {f}: within 10% of H/(2r sin ε)"
+                );
             }
         }
         assert!(side > 0);
@@ -140,15 +194,24 @@ fn rectangle_samples(m: &FacetMetric) -> Vec<DVec3> {
 fn plane_with_hole_rectangles_avoid_the_hole() {
     let c = compute_on(shape(Shape::PlaneWithHole, 32, 0.0), 15.0, 2);
     for (f, m) in c.metrics.iter().enumerate() {
-        assert!(m.linf(c.geometry[f].centroid) <= 1.0 + 1e-9, "facet {f} contains c(f)");
+        assert!(
+            m.linf(c.geometry[f].centroid) <= 1.0 + 1e-9,
+            "facet {f} contains c(f)"
+        );
         // The hole is the disc of radius 0.3 (its polygonal boundary is inscribed in it, so test a
         // slightly smaller disc); sample the rectangle densely.
         for i in 0..=20 {
             for j in 0..=20 {
                 let (a, b) = (i as f64 / 10.0 - 1.0, j as f64 / 10.0 - 1.0);
                 let p = m.center + m.u * a * (1.0 - 1e-7) + m.v * b * (1.0 - 1e-7);
-                assert!(DVec2::new(p.x, p.y).length() > 0.29, "facet {f}: rectangle enters the hole at {p}");
-                assert!(p.x.abs() <= 1.0 + 1e-9 && p.y.abs() <= 1.0 + 1e-9, "facet {f}: inside the plane");
+                assert!(
+                    DVec2::new(p.x, p.y).length() > 0.29,
+                    "facet {f}: rectangle enters the hole at {p}"
+                );
+                assert!(
+                    p.x.abs() <= 1.0 + 1e-9 && p.y.abs() <= 1.0 + 1e-9,
+                    "facet {f}: inside the plane"
+                );
             }
         }
     }
@@ -178,13 +241,24 @@ fn shared_and_from_scratch_metrics_are_bit_identical() {
     ] {
         let one = compute_on(mesh.clone(), 15.0, 1);
         let two = compute_on(mesh, 15.0, 2);
-        assert_eq!(one.metrics, two.metrics, "1 and 2 threads agree bit for bit");
+        assert_eq!(
+            one.metrics, two.metrics,
+            "1 and 2 threads agree bit for bit"
+        );
         assert!(one.stats.shared_facets > 0 || one.stats.floods == one.metrics.len());
-        let input = MetricInput::new(&one.mesh.positions, &one.mesh.triangles, &one.geometry, &one.topology);
+        let input = MetricInput::new(
+            &one.mesh.positions,
+            &one.mesh.triangles,
+            &one.geometry,
+            &one.topology,
+        );
         let params = MetricParams::default();
         for f in (0..one.metrics.len()).step_by(7) {
             let alone = compute_facet_metric(&input, &params, f as u32);
-            assert_eq!(alone, one.metrics[f], "facet {f}: the shared result equals the per-facet one");
+            assert_eq!(
+                alone, one.metrics[f],
+                "facet {f}: the shared result equals the per-facet one"
+            );
         }
     }
 }
@@ -199,7 +273,10 @@ fn tolerance_region(c: &Computed, f: usize, cos_eps: f64) -> Vec<usize> {
         let h = queue[i];
         i += 1;
         for &k in &c.topology.neighbors[h] {
-            if k != NO_FACET && !seen.contains(&(k as usize)) && c.geometry[k as usize].normal.dot(nf) >= cos_eps {
+            if k != NO_FACET
+                && !seen.contains(&(k as usize))
+                && c.geometry[k as usize].normal.dot(nf) >= cos_eps
+            {
                 seen.insert(k as usize);
                 queue.push(k as usize);
             }
@@ -234,7 +311,11 @@ fn every_shared_mesh_has_valid_rectangles() {
         let stride = if n > 50_000 { n / 1500 } else { 1 };
         let cos_eps = 15f64.to_radians().cos();
         for (f, m) in c.metrics.iter().enumerate() {
-            assert!(m.linf(c.geometry[f].centroid) <= 1.0 + 1e-9, "{}: facet {f} contains c(f)", path.display());
+            assert!(
+                m.linf(c.geometry[f].centroid) <= 1.0 + 1e-9,
+                "{}: facet {f} contains c(f)",
+                path.display()
+            );
             assert!(m.area() > 0.0 && m.u.is_finite() && m.v.is_finite());
             if f % stride != 0 {
                 continue;

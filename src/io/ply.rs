@@ -153,7 +153,7 @@ fn parse_header(
         message,
     };
     let mut lines = Lines::new(bytes);
-    match lines.next() {
+    match lines.next().map(|(n, l)| (n, l.trim_ascii())) {
         Some((_, b"ply")) => {}
         Some((line, _)) => {
             return Err(parse_error(

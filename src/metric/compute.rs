@@ -37,10 +37,18 @@ impl<'a> MetricInput<'a> {
         topology: &'a Topology,
     ) -> Self {
         assert_eq!(triangles.len(), geometry.len(), "one geometry per facet");
-        assert_eq!(triangles.len(), topology.facet_count(), "topology of this mesh");
+        assert_eq!(
+            triangles.len(),
+            topology.facet_count(),
+            "topology of this mesh"
+        );
         let max_area = geometry.iter().fold(0.0f64, |m, g| m.max(g.area));
         // Sums of up to 2²⁴ terms stay below 2⁸⁶, far inside i128.
-        let exponent = if max_area > 0.0 { 62 - max_area.log2().ceil() as i32 } else { 0 };
+        let exponent = if max_area > 0.0 {
+            62 - max_area.log2().ceil() as i32
+        } else {
+            0
+        };
         MetricInput {
             positions,
             triangles,
@@ -199,7 +207,10 @@ pub fn compute_metrics(
             let metric = metric_from_rect(input, region, g, &rect);
             let key = rect_key(&rect);
             let entries = cache.entry(key).or_default();
-            let corners = match entries.iter().find(|(set, _)| set.binary_search(&g).is_ok()) {
+            let corners = match entries
+                .iter()
+                .find(|(set, _)| set.binary_search(&g).is_ok())
+            {
                 Some((_, corners)) => *corners,
                 None => {
                     let (set, corners) = covering_set_corners(input, &metric, g, &mut scratch);
@@ -236,7 +247,10 @@ struct ScratchPool {
 
 impl ScratchPool {
     fn new(facets: usize) -> Self {
-        ScratchPool { facets, free: Mutex::new(Vec::new()) }
+        ScratchPool {
+            facets,
+            free: Mutex::new(Vec::new()),
+        }
     }
 
     fn take(&self) -> Scratch {
@@ -282,7 +296,11 @@ impl SharedSegments {
                 count += 1;
             }
         }
-        let tolerance = if count > 0 { 0.5 * total / count as f64 } else { 0.0 };
+        let tolerance = if count > 0 {
+            0.5 * total / count as f64
+        } else {
+            0.0
+        };
         let smallest = *region.members.iter().min().expect("non-empty region");
         SharedSegments {
             loops: region.loops.clone(),
@@ -296,7 +314,12 @@ impl SharedSegments {
         if self.simplified.is_none() {
             let q = self.canonical_q;
             let tol = self.tolerance;
-            self.simplified = Some(self.loops.iter().map(|l| simplify_loop(l, q, tol)).collect());
+            self.simplified = Some(
+                self.loops
+                    .iter()
+                    .map(|l| simplify_loop(l, q, tol))
+                    .collect(),
+            );
         }
         self.simplified.as_deref().expect("just set")
     }
@@ -306,7 +329,10 @@ fn segments_of(loops: &[Vec<DVec2>]) -> Vec<Segment2> {
     let mut segments = Vec::with_capacity(loops.iter().map(Vec::len).sum());
     for l in loops {
         for i in 0..l.len() {
-            segments.push(Segment2 { a: l[i], b: l[(i + 1) % l.len()] });
+            segments.push(Segment2 {
+                a: l[i],
+                b: l[(i + 1) % l.len()],
+            });
         }
     }
     segments
@@ -340,12 +366,18 @@ fn rectangle_of_member(
     g: u32,
 ) -> (OrientedRect, bool) {
     let q = region.project(input.geometry[g as usize].centroid);
-    let simplified = shared.simplified.as_deref().expect("simplified before members are evaluated");
+    let simplified = shared
+        .simplified
+        .as_deref()
+        .expect("simplified before members are evaluated");
     let segments = if inside_loops(simplified, q) {
         segments_of(simplified)
     } else {
-        let own: Vec<Vec<DVec2>> =
-            shared.loops.iter().map(|l| simplify_loop(l, q, shared.tolerance)).collect();
+        let own: Vec<Vec<DVec2>> = shared
+            .loops
+            .iter()
+            .map(|l| simplify_loop(l, q, shared.tolerance))
+            .collect();
         segments_of(&own)
     };
     if let Some(r) = largest_rect(&segments, q, &params.search) {
@@ -358,7 +390,12 @@ fn rectangle_of_member(
     let rect = largest_rect(&segments_of(&own), q, &params.search).unwrap_or(OrientedRect {
         center: q,
         axis: DVec2::X,
-        half: DVec2::splat(1e-9 * input.geometry[g as usize].area.sqrt().max(f64::MIN_POSITIVE)),
+        half: DVec2::splat(
+            1e-9 * input.geometry[g as usize]
+                .area
+                .sqrt()
+                .max(f64::MIN_POSITIVE),
+        ),
     });
     (rect, true)
 }
@@ -380,7 +417,13 @@ fn metric_from_rect(
         // Keep ‖u‖ ≥ ‖v‖ and u × v along n̄: (u, v) → (v, −u) is a quarter turn.
         (u, v) = (v, -u);
     }
-    FacetMetric { center, u, v, normal: region.normal, corners: [0; 4] }
+    FacetMetric {
+        center,
+        u,
+        v,
+        normal: region.normal,
+        corners: [0; 4],
+    }
 }
 
 /// Metric of member `g` of `region` whose region is marked in `scratch`.

@@ -20,7 +20,10 @@ impl OrientedRect {
     }
     pub fn local(&self, p: DVec2) -> DVec2 {
         let d = p - self.center;
-        DVec2::new(d.dot(self.axis) / self.half.x, d.dot(self.axis.perp()) / self.half.y)
+        DVec2::new(
+            d.dot(self.axis) / self.half.x,
+            d.dot(self.axis.perp()) / self.half.y,
+        )
     }
     pub fn contains(&self, p: DVec2, tol: f64) -> bool {
         let l = self.local(p);
@@ -35,7 +38,9 @@ pub struct RectSearch {
 
 impl Default for RectSearch {
     fn default() -> Self {
-        RectSearch { coarse_directions: 16 }
+        RectSearch {
+            coarse_directions: 16,
+        }
     }
 }
 
@@ -70,7 +75,9 @@ pub fn largest_rect_at(segments: &[Segment2], q: DVec2, theta: f64) -> Option<Or
     let axis = DVec2::new(theta.cos(), theta.sin());
     let rot = |p: DVec2| DVec2::new((p - q).dot(axis), (p - q).dot(axis.perp()));
     let segs: Vec<(DVec2, DVec2)> = segments.iter().map(|s| (rot(s.a), rot(s.b))).collect();
-    let scale = segs.iter().fold(0.0f64, |m, s| m.max(s.0.abs().max_element()).max(s.1.abs().max_element()));
+    let scale = segs.iter().fold(0.0f64, |m, s| {
+        m.max(s.0.abs().max_element()).max(s.1.abs().max_element())
+    });
     if scale == 0.0 {
         return None;
     }
@@ -91,7 +98,11 @@ pub fn largest_rect_at(segments: &[Segment2], q: DVec2, theta: f64) -> Option<Or
                     2 => l.y = -mid,
                     _ => h.y = mid,
                 }
-                if blocked(&segs, l, h) { bad = mid } else { good = mid }
+                if blocked(&segs, l, h) {
+                    bad = mid
+                } else {
+                    good = mid
+                }
             }
             match side {
                 0 => lo.x = lo.x.min(-good),
@@ -102,11 +113,24 @@ pub fn largest_rect_at(segments: &[Segment2], q: DVec2, theta: f64) -> Option<Or
         }
     }
     let c = 0.5 * (lo + hi);
-    Some(OrientedRect { center: q + axis * c.x + axis.perp() * c.y, axis, half: 0.5 * (hi - lo) })
+    Some(OrientedRect {
+        center: q + axis * c.x + axis.perp() * c.y,
+        axis,
+        half: 0.5 * (hi - lo),
+    })
 }
 
 pub fn largest_rect(segments: &[Segment2], q: DVec2, params: &RectSearch) -> Option<OrientedRect> {
     (0..params.coarse_directions)
-        .filter_map(|i| largest_rect_at(segments, q, i as f64 * std::f64::consts::FRAC_PI_2 / params.coarse_directions as f64))
-        .fold(None, |best: Option<OrientedRect>, r| match best { Some(b) if b.area() >= r.area() => Some(b), _ => Some(r) })
+        .filter_map(|i| {
+            largest_rect_at(
+                segments,
+                q,
+                i as f64 * std::f64::consts::FRAC_PI_2 / params.coarse_directions as f64,
+            )
+        })
+        .fold(None, |best: Option<OrientedRect>, r| match best {
+            Some(b) if b.area() >= r.area() => Some(b),
+            _ => Some(r),
+        })
 }

@@ -14,9 +14,9 @@
 //! a canonical projection origin), so the result is bit-identical whatever the thread count, the
 //! processing order or whether the region was shared.
 
+mod compute;
 pub mod largest_rect;
 pub mod simplify;
-mod compute;
 mod tolerance_region;
 
 pub use compute::{
@@ -50,7 +50,10 @@ impl FacetMetric {
     /// Metric coordinates (s, t) = (Γp · u / ‖u‖², Γp · v / ‖v‖²) of `p`; the corners are (±1, ±1).
     pub fn local(&self, p: DVec3) -> DVec2 {
         let d = p - self.center;
-        DVec2::new(d.dot(self.u) / self.u.length_squared(), d.dot(self.v) / self.v.length_squared())
+        DVec2::new(
+            d.dot(self.u) / self.u.length_squared(),
+            d.dot(self.v) / self.v.length_squared(),
+        )
     }
 
     /// d∞(p, Γ) in this metric.
@@ -94,7 +97,10 @@ pub struct MetricParams {
 
 impl Default for MetricParams {
     fn default() -> Self {
-        MetricParams { epsilon_deg: 15.0, search: RectSearch::default() }
+        MetricParams {
+            epsilon_deg: 15.0,
+            search: RectSearch::default(),
+        }
     }
 }
 

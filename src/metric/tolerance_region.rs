@@ -95,7 +95,12 @@ impl Region {
 }
 
 /// Floods B(f) into `scratch` and summarises it.
-pub(crate) fn flood(input: &MetricInput<'_>, cos_eps: f64, f: u32, scratch: &mut Scratch) -> Region {
+pub(crate) fn flood(
+    input: &MetricInput<'_>,
+    cos_eps: f64,
+    f: u32,
+    scratch: &mut Scratch,
+) -> Region {
     let geometry = input.geometry;
     let neighbors = &input.topology.neighbors;
     let nf = geometry[f as usize].normal;
@@ -129,7 +134,11 @@ pub(crate) fn flood(input: &MetricInput<'_>, cos_eps: f64, f: u32, scratch: &mut
 
     let eps = cos_eps.clamp(-1.0, 1.0).acos();
     let m_in = min_dot_in.clamp(-1.0, 1.0).acos();
-    let m_out = if any_out { max_dot_out.clamp(-1.0, 1.0).acos() } else { f64::INFINITY };
+    let m_out = if any_out {
+        max_dot_out.clamp(-1.0, 1.0).acos()
+    } else {
+        f64::INFINITY
+    };
     let delta = (eps - m_in).min(m_out - eps) - CERTIFICATE_MARGIN;
     let certified_cos = if delta > 0.0 { delta.cos() } else { 2.0 };
 

@@ -40,23 +40,45 @@ pub fn metric_system(
     surface_changed.clear();
     let Some(surface) = surface else { return };
     let n = surface.mesh.facet_count();
-    let mut chunks = facets.contiguous_iter_mut().expect("facet components are dense");
-    let Some((ids, geometry, mut metrics)) = chunks.next() else { return };
-    assert!(chunks.next().is_none(), "dense-table invariant: facets live in one table");
+    let mut chunks = facets
+        .contiguous_iter_mut()
+        .expect("facet components are dense");
+    let Some((ids, geometry, mut metrics)) = chunks.next() else {
+        return;
+    };
+    assert!(
+        chunks.next().is_none(),
+        "dense-table invariant: facets live in one table"
+    );
     assert_dense(ids, n);
     let start = Instant::now();
-    sink.send(EngineEvent::PhaseStarted { phase: Phase::Metric, total: n });
+    sink.send(EngineEvent::PhaseStarted {
+        phase: Phase::Metric,
+        total: n,
+    });
     let input = MetricInput::new(
         &surface.mesh.positions,
         &surface.mesh.triangles,
         geometry,
         &surface.topology,
     );
-    let progress = |done: usize| sink.send(EngineEvent::Progress { phase: Phase::Metric, done });
+    let progress = |done: usize| {
+        sink.send(EngineEvent::Progress {
+            phase: Phase::Metric,
+            done,
+        })
+    };
     let metrics: &mut [FacetMetric] = &mut metrics;
     let stats = pool.install(|| compute_metrics(&input, &params.metric, metrics, &progress));
     let seconds = start.elapsed().as_secs_f64();
-    sink.send(EngineEvent::PhaseFinished { phase: Phase::Metric, seconds });
-    *report = MetricReport { stats, seconds, runs: report.runs + 1 };
+    sink.send(EngineEvent::PhaseFinished {
+        phase: Phase::Metric,
+        seconds,
+    });
+    *report = MetricReport {
+        stats,
+        seconds,
+        runs: report.runs + 1,
+    };
     changed.write(MetricsChanged { facets: None });
 }

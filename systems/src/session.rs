@@ -32,7 +32,9 @@ pub struct Session {
 
 impl std::fmt::Debug for Session {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Session").field("world", &self.world).finish_non_exhaustive()
+        f.debug_struct("Session")
+            .field("world", &self.world)
+            .finish_non_exhaustive()
     }
 }
 
@@ -76,8 +78,12 @@ impl Session {
     pub fn metrics(&mut self) -> Vec<FacetMetric> {
         let n = self.surface().mesh.facet_count();
         let mut q = self.world.query::<(&FacetId, &FacetMetric)>();
-        let mut chunks = q.contiguous_iter(&self.world).expect("facet components are dense");
-        let Some((ids, metrics)) = chunks.next() else { return Vec::new() };
+        let mut chunks = q
+            .contiguous_iter(&self.world)
+            .expect("facet components are dense");
+        let Some((ids, metrics)) = chunks.next() else {
+            return Vec::new();
+        };
         assert_dense(ids, n);
         metrics.to_vec()
     }

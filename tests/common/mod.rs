@@ -12,7 +12,11 @@ pub fn workspace_root() -> PathBuf {
         if std::fs::read_to_string(&manifest).is_ok_and(|t| t.contains("[workspace]")) {
             return dir;
         }
-        assert!(dir.pop(), "no workspace root above {}", env!("CARGO_MANIFEST_DIR"));
+        assert!(
+            dir.pop(),
+            "no workspace root above {}",
+            env!("CARGO_MANIFEST_DIR")
+        );
     }
 }
 
@@ -26,7 +30,11 @@ pub fn meshes_dir() -> Option<PathBuf> {
     match std::env::var_os("RECTMESH_MESHES") {
         Some(value) => {
             let path = Path::new(&value);
-            let dir = if path.is_absolute() { path.to_path_buf() } else { root.join(path) };
+            let dir = if path.is_absolute() {
+                path.to_path_buf()
+            } else {
+                root.join(path)
+            };
             assert!(
                 dir.is_dir(),
                 "RECTMESH_MESHES is set to {} but that folder does not exist",
@@ -52,13 +60,19 @@ pub fn meshes_dir() -> Option<PathBuf> {
 /// One real mesh by file name, or `None` (skip) as [`meshes_dir`] says.
 pub fn mesh_path(name: &str) -> Option<PathBuf> {
     let path = meshes_dir()?.join(name);
-    assert!(path.is_file(), "{} is missing from the meshes folder", path.display());
+    assert!(
+        path.is_file(),
+        "{} is missing from the meshes folder",
+        path.display()
+    );
     Some(path)
 }
 
 /// Every mesh file in the meshes folder, sorted by name.
 pub fn all_mesh_paths() -> Vec<PathBuf> {
-    let Some(dir) = meshes_dir() else { return Vec::new() };
+    let Some(dir) = meshes_dir() else {
+        return Vec::new();
+    };
     let mut paths: Vec<PathBuf> = std::fs::read_dir(&dir)
         .expect("readable meshes folder")
         .filter_map(|e| e.ok().map(|e| e.path()))

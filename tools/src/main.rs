@@ -64,7 +64,12 @@ struct RemeshArgs {
     #[arg(long)]
     smooth_normals: bool,
     /// Strength of the normal smoothing, in (0, 1].
-    #[arg(long, default_value_t = 1.0, value_name = "S", requires = "smooth_normals")]
+    #[arg(
+        long,
+        default_value_t = 1.0,
+        value_name = "S",
+        requires = "smooth_normals"
+    )]
     smooth_strength: f64,
     /// Worker threads (default: all cores).
     #[arg(long, value_name = "N")]

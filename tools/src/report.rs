@@ -73,7 +73,13 @@ impl Distribution {
     pub fn of(mut values: Vec<f64>) -> Self {
         values.retain(|v| v.is_finite());
         if values.is_empty() {
-            return Distribution { min: f64::NAN, median: f64::NAN, p90: f64::NAN, max: f64::NAN, mean: f64::NAN };
+            return Distribution {
+                min: f64::NAN,
+                median: f64::NAN,
+                p90: f64::NAN,
+                max: f64::NAN,
+                mean: f64::NAN,
+            };
         }
         values.sort_by(f64::total_cmp);
         let at = |p: f64| values[((values.len() - 1) as f64 * p).round() as usize];
@@ -130,8 +136,21 @@ pub fn write_metric_csv(
         writeln!(
             w,
             "{origin},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-            p.x, p.y, p.z, n.x, n.y, n.z, m.center.x, m.center.y, m.center.z, m.u.x, m.u.y, m.u.z,
-            m.v.x, m.v.y, m.v.z
+            p.x,
+            p.y,
+            p.z,
+            n.x,
+            n.y,
+            n.z,
+            m.center.x,
+            m.center.y,
+            m.center.z,
+            m.u.x,
+            m.u.y,
+            m.u.z,
+            m.v.x,
+            m.v.y,
+            m.v.z
         )?;
     }
     w.flush()

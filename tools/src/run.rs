@@ -22,7 +22,10 @@ pub enum CliError {
     #[error(transparent)]
     Session(#[from] SessionError),
     #[error("cannot write {path}: {source}")]
-    Output { path: PathBuf, source: std::io::Error },
+    Output {
+        path: PathBuf,
+        source: std::io::Error,
+    },
 }
 
 impl CliError {
@@ -55,7 +58,10 @@ fn write_file(
     write: impl FnOnce(&mut dyn std::io::Write) -> std::io::Result<()>,
 ) -> Result<(), CliError> {
     check_not_input(path, input)?;
-    write_atomically(path, write).map_err(|source| CliError::Output { path: path.into(), source })
+    write_atomically(path, write).map_err(|source| CliError::Output {
+        path: path.into(),
+        source,
+    })
 }
 
 /// What one remeshing run produced, for the report and the summary.
@@ -79,11 +85,18 @@ struct RunInput {
 
 fn run_pipeline(run: RunInput) -> Result<RunOutcome, CliError> {
     let params = Params {
-        metric: MetricParams { epsilon_deg: run.epsilon_deg, ..MetricParams::default() },
+        metric: MetricParams {
+            epsilon_deg: run.epsilon_deg,
+            ..MetricParams::default()
+        },
         smoothing: run.smoothing,
         threads: run.threads,
     };
-    let LoadedMesh { mesh, facet_origin, report: intake } = run.loaded;
+    let LoadedMesh {
+        mesh,
+        facet_origin,
+        report: intake,
+    } = run.loaded;
     let (facets, vertices) = (mesh.facet_count(), mesh.vertex_count());
     let mut session = Session::new(mesh, params)?;
     let (tx, rx) = crossbeam::channel::unbounded();
@@ -97,11 +110,19 @@ fn run_pipeline(run: RunInput) -> Result<RunOutcome, CliError> {
     let metric_report = *session.world().resource::<MetricReport>();
     let geometry = facet_geometry(&mut session);
     let mean_area = geometry.iter().map(|g| g.area).sum::<f64>() / geometry.len().max(1) as f64;
-    let threads = session.world().resource::<rectmesh_systems::EnginePool>().0.current_num_threads();
+    let threads = session
+        .world()
+        .resource::<rectmesh_systems::EnginePool>()
+        .0
+        .current_num_threads();
     let mut csv = Vec::new();
     if run.want_csv {
-        write_metric_csv(&mut csv, &facet_origin, &geometry, &metrics)
-            .map_err(|source| CliError::Output { path: "metric CSV".into(), source })?;
+        write_metric_csv(&mut csv, &facet_origin, &geometry, &metrics).map_err(|source| {
+            CliError::Output {
+                path: "metric CSV".into(),
+                source,
+            }
+        })?;
     }
     let report = Report {
         input: InputReport::new(run.label, &intake, facets, vertices),
@@ -127,7 +148,9 @@ fn run_pipeline(run: RunInput) -> Result<RunOutcome, CliError> {
 fn facet_geometry(session: &mut Session) -> Vec<FacetGeometry> {
     let world = session.world_mut();
     let mut q = world.query::<(&FacetId, &FacetGeometry)>();
-    let mut chunks = q.contiguous_iter(world).expect("facet components are dense");
+    let mut chunks = q
+        .contiguous_iter(world)
+        .expect("facet components are dense");
     chunks.next().map(|(_, g)| g.to_vec()).unwrap_or_default()
 }
 
@@ -153,15 +176,23 @@ fn smoothing_of(enabled: bool, strength: f64) -> Result<Option<SmoothingParams>,
         return Ok(None);
     }
     if !(strength > 0.0 && strength <= 1.0) {
-        return Err(CliError::Usage(format!("--smooth-strength must lie in (0, 1], got {strength}")));
+        return Err(CliError::Usage(format!(
+            "--smooth-strength must lie in (0, 1], got {strength}"
+        )));
     }
-    Ok(Some(SmoothingParams { strength, ..SmoothingParams::default() }))
+    Ok(Some(SmoothingParams {
+        strength,
+        ..SmoothingParams::default()
+    }))
 }
 
 fn check_epsilon(epsilon: f64) -> Result<(), CliError> {
-    MetricParams { epsilon_deg: epsilon, ..MetricParams::default() }
-        .validate()
-        .map_err(|e| CliError::Usage(format!("--epsilon: {e}")))
+    MetricParams {
+        epsilon_deg: epsilon,
+        ..MetricParams::default()
+    }
+    .validate()
+    .map_err(|e| CliError::Usage(format!("--epsilon: {e}")))
 }
 
 fn check_threads(threads: Option<usize>) -> Result<(), CliError> {
@@ -211,17 +242,31 @@ pub fn remesh(args: &RemeshArgs, quiet: bool) -> Result<(), CliError> {
 pub fn shape(args: &ShapeArgs, quiet: bool) -> Result<(), CliError> {
     let shape = Shape::from_name(&args.name).ok_or_else(|| {
         let names: Vec<&str> = Shape::ALL.iter().map(|s| s.name()).collect();
-        CliError::Usage(format!("unknown shape {:?}; expected one of: {}", args.name, names.join(", ")))
+        CliError::Usage(format!(
+            "unknown shape {:?}; expected one of: {}",
+            args.name,
+            names.join(", ")
+        ))
     })?;
     if args.resolution == 0 || args.resolution > 4096 {
-        return Err(CliError::Usage(format!("--resolution must lie in 1..=4096, got {}", args.resolution)));
+        return Err(CliError::Usage(format!(
+            "--resolution must lie in 1..=4096, got {}",
+            args.resolution
+        )));
     }
     if !(0.0..=0.45).contains(&args.jitter) {
-        return Err(CliError::Usage(format!("--jitter must lie in [0, 0.45], got {}", args.jitter)));
+        return Err(CliError::Usage(format!(
+            "--jitter must lie in [0, 0.45], got {}",
+            args.jitter
+        )));
     }
     let mesh = generate(
         shape,
-        &ShapeParams { resolution: args.resolution, jitter: args.jitter, seed: args.seed },
+        &ShapeParams {
+            resolution: args.resolution,
+            jitter: args.jitter,
+            seed: args.seed,
+        },
     );
     write_tri_mesh(&args.output, &mesh)?;
     if !quiet {
@@ -241,7 +286,10 @@ pub fn shape(args: &ShapeArgs, quiet: bool) -> Result<(), CliError> {
 pub fn default_job(quiet: bool) -> Result<(), CliError> {
     let started = Instant::now();
     let dir = PathBuf::from("rectmesh-out");
-    std::fs::create_dir_all(&dir).map_err(|source| CliError::Output { path: dir.clone(), source })?;
+    std::fs::create_dir_all(&dir).map_err(|source| CliError::Output {
+        path: dir.clone(),
+        source,
+    })?;
     let shape = Shape::CadPart;
     let mesh = generate(shape, &ShapeParams::default());
     let input_path = dir.join("input-cad-part.obj");

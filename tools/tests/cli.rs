@@ -24,7 +24,10 @@ fn help_has_examples() {
     let o = rectmesh(&["--help"], dir.path());
     assert!(o.status.success());
     let text = String::from_utf8_lossy(&o.stdout);
-    assert!(text.contains("Examples:") && text.contains("rectmesh remesh"), "{text}");
+    assert!(
+        text.contains("Examples:") && text.contains("rectmesh remesh"),
+        "{text}"
+    );
     let o = rectmesh(&["remesh", "--help"], dir.path());
     assert!(String::from_utf8_lossy(&o.stdout).contains("--epsilon"));
 }
@@ -32,10 +35,23 @@ fn help_has_examples() {
 #[test]
 fn shape_then_remesh_writes_report_and_csv() {
     let dir = tempfile::tempdir().unwrap();
-    let o = rectmesh(&["shape", "box", "--resolution", "4", "-o", "box.off"], dir.path());
+    let o = rectmesh(
+        &["shape", "box", "--resolution", "4", "-o", "box.off"],
+        dir.path(),
+    );
     assert!(o.status.success(), "{}", stderr(&o));
     let o = rectmesh(
-        &["remesh", "box.off", "--until", "metric", "--report", "r.json", "--metric-csv", "m.csv", "--quiet"],
+        &[
+            "remesh",
+            "box.off",
+            "--until",
+            "metric",
+            "--report",
+            "r.json",
+            "--metric-csv",
+            "m.csv",
+            "--quiet",
+        ],
         dir.path(),
     );
     assert!(o.status.success(), "{}", stderr(&o));
@@ -49,14 +65,23 @@ fn shape_then_remesh_writes_report_and_csv() {
     }
     assert_eq!(report["params"]["epsilon_deg"].as_f64(), Some(15.0));
     for key in ["load", "metric"] {
-        assert!(report["timings_s"][key].as_f64().unwrap() >= 0.0, "timings_s.{key}");
+        assert!(
+            report["timings_s"][key].as_f64().unwrap() >= 0.0,
+            "timings_s.{key}"
+        );
     }
     let median = report["metric"]["aspect_ratio"]["median"].as_f64().unwrap();
     let max = report["metric"]["aspect_ratio"]["max"].as_f64().unwrap();
-    assert!((1.0..=2.0 + 1e-9).contains(&median) && max <= 2.0 + 1e-9, "box faces have aspect ≤ 2");
+    assert!(
+        (1.0..=2.0 + 1e-9).contains(&median) && max <= 2.0 + 1e-9,
+        "box faces have aspect ≤ 2"
+    );
     let csv = std::fs::read_to_string(dir.path().join("m.csv")).unwrap();
     let mut lines = csv.lines();
-    assert_eq!(lines.next(), Some("facet,px,py,pz,nx,ny,nz,gx,gy,gz,ux,uy,uz,vx,vy,vz"));
+    assert_eq!(
+        lines.next(),
+        Some("facet,px,py,pz,nx,ny,nz,gx,gy,gz,ux,uy,uz,vx,vy,vz")
+    );
     let rows: Vec<&str> = lines.collect();
     assert_eq!(rows.len() as u64, facets);
     assert!(rows.iter().all(|r| r.split(',').count() == 16));
@@ -65,9 +90,15 @@ fn shape_then_remesh_writes_report_and_csv() {
 #[test]
 fn bad_epsilon_is_a_usage_error() {
     let dir = tempfile::tempdir().unwrap();
-    rectmesh(&["shape", "sphere", "--resolution", "4", "-o", "s.obj"], dir.path());
+    rectmesh(
+        &["shape", "sphere", "--resolution", "4", "-o", "s.obj"],
+        dir.path(),
+    );
     for eps in ["0", "90", "-3", "120"] {
-        let o = rectmesh(&["remesh", "s.obj", "--until", "metric", "--epsilon", eps], dir.path());
+        let o = rectmesh(
+            &["remesh", "s.obj", "--until", "metric", "--epsilon", eps],
+            dir.path(),
+        );
         assert_eq!(o.status.code(), Some(2), "ε = {eps}: {}", stderr(&o));
         assert!(stderr(&o).contains("epsilon"), "{}", stderr(&o));
     }
@@ -79,10 +110,18 @@ fn missing_and_malformed_inputs_are_refused_with_their_names() {
     let o = rectmesh(&["remesh", "nope.off", "--until", "metric"], dir.path());
     assert_eq!(o.status.code(), Some(3));
     assert!(stderr(&o).contains("nope.off"), "{}", stderr(&o));
-    std::fs::write(dir.path().join("bad.off"), "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n").unwrap();
+    std::fs::write(
+        dir.path().join("bad.off"),
+        "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n",
+    )
+    .unwrap();
     let o = rectmesh(&["remesh", "bad.off", "--until", "metric"], dir.path());
     assert_eq!(o.status.code(), Some(3));
-    assert!(stderr(&o).contains("bad.off") && stderr(&o).contains('7'), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("bad.off") && stderr(&o).contains('7'),
+        "{}",
+        stderr(&o)
+    );
     std::fs::write(dir.path().join("mesh.xyz"), "1 2 3\n").unwrap();
     let o = rectmesh(&["remesh", "mesh.xyz", "--until", "metric"], dir.path());
     assert_eq!(o.status.code(), Some(3));
@@ -92,9 +131,15 @@ fn missing_and_malformed_inputs_are_refused_with_their_names() {
 #[test]
 fn never_overwrites_the_input() {
     let dir = tempfile::tempdir().unwrap();
-    rectmesh(&["shape", "box", "--resolution", "2", "-o", "b.off"], dir.path());
+    rectmesh(
+        &["shape", "box", "--resolution", "2", "-o", "b.off"],
+        dir.path(),
+    );
     let before = std::fs::read(dir.path().join("b.off")).unwrap();
-    let o = rectmesh(&["remesh", "b.off", "--until", "metric", "--report", "b.off"], dir.path());
+    let o = rectmesh(
+        &["remesh", "b.off", "--until", "metric", "--report", "b.off"],
+        dir.path(),
+    );
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert_eq!(std::fs::read(dir.path().join("b.off")).unwrap(), before);
 }
@@ -106,7 +151,10 @@ fn no_arguments_runs_the_default_job() {
     assert!(o.status.success(), "{}", stderr(&o));
     let out = String::from_utf8_lossy(&o.stdout);
     for file in ["report.json", "metric.csv"] {
-        assert!(dir.path().join("rectmesh-out").join(file).is_file(), "{file} written");
+        assert!(
+            dir.path().join("rectmesh-out").join(file).is_file(),
+            "{file} written"
+        );
         assert!(out.contains(file), "the summary names {file}: {out}");
     }
 }
@@ -114,8 +162,20 @@ fn no_arguments_runs_the_default_job() {
 #[test]
 fn every_shared_mesh_passes_the_metric_stage() {
     let dir = tempfile::tempdir().unwrap();
-    for path in common::all_mesh_paths().into_iter().filter(|p| !p.ends_with("amo.off")) {
-        let o = rectmesh(&["remesh", path.to_str().unwrap(), "--until", "metric", "--json"], dir.path());
+    for path in common::all_mesh_paths()
+        .into_iter()
+        .filter(|p| !p.ends_with("amo.off"))
+    {
+        let o = rectmesh(
+            &[
+                "remesh",
+                path.to_str().unwrap(),
+                "--until",
+                "metric",
+                "--json",
+            ],
+            dir.path(),
+        );
         assert!(o.status.success(), "{}: {}", path.display(), stderr(&o));
         let report: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
         assert!(report["input"]["facets"].as_u64().unwrap() > 0);
