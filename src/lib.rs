@@ -11,6 +11,8 @@
 //! The library never prints and keeps no global state.
 
 pub mod components;
+pub mod decomposition;
+pub mod epoch;
 pub mod io;
 pub mod mesh;
 pub mod metric;

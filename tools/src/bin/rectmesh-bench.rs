@@ -5,6 +5,7 @@
 //! and `rocker-arm.obj` in `RECTMESH_MESHES` (or `../shared/meshes`).
 
 use rectmesh::components::FacetGeometry;
+use rectmesh::decomposition::{DecompositionInput, DecompositionParams, Greedy};
 use rectmesh::metric::{FacetMetric, MetricInput, MetricParams, compute_metrics};
 use rectmesh::topology::Topology;
 use std::path::PathBuf;
@@ -45,7 +46,16 @@ fn main() {
         let geometry = FacetGeometry::of_mesh(mesh, &topology);
         let setup = t1.elapsed().as_secs_f64();
         let input = MetricInput::new(&mesh.positions, &mesh.triangles, &geometry, &topology);
-        let params = MetricParams::default();
+        let mut params = MetricParams::default();
+        if let Ok(spec) = std::env::var("RECT_SEARCH") {
+            let v: Vec<usize> = spec.split(',').map(|x| x.parse().unwrap()).collect();
+            params.search = rectmesh::metric::RectSearch {
+                coarse_directions: v[0],
+                edge_directions: v[1],
+                refine_evaluations: v[2],
+                refined_candidates: v[3],
+            };
+        }
         let mut metrics = vec![FacetMetric::default(); mesh.facet_count()];
         let t2 = Instant::now();
         let stats = compute_metrics(&input, &params, &mut metrics, &|_| {});
@@ -61,6 +71,41 @@ fn main() {
             stats.shared_facets,
             stats.facets_visited,
             stats.fallbacks,
+            peak_rss_mib().unwrap_or(f64::NAN),
+        );
+        let mean_area: f64 = metrics.iter().map(|m| m.area()).sum::<f64>() / metrics.len() as f64;
+        println!("  mean rectangle area {mean_area:.6e}");
+        if std::env::var_os("NO_GREEDY").is_some() {
+            continue;
+        }
+        let t3 = Instant::now();
+        let dinput = DecompositionInput {
+            positions: &mesh.positions,
+            triangles: &mesh.triangles,
+            geometry: &geometry,
+            metrics: &metrics,
+            topology: &topology,
+            cos_epsilon: params.cos_epsilon(),
+        };
+        let mut greedy = Greedy::new(&dinput, DecompositionParams::default());
+        let setup = t3.elapsed().as_secs_f64();
+        let initial = greedy.recosted();
+        greedy.run(&dinput);
+        let decomposition = t3.elapsed().as_secs_f64();
+        let counts = greedy.counts();
+        let applied = counts.add + counts.delete + counts.relocate;
+        println!(
+            "  decomposition {:.3} s (candidates {:.3} s: {} candidates) | {} generators | applied add {} delete {} relocate {} | re-costed per applied operator {:.1} | E_v {} E_f {:.3} | peak RSS {:.0} MiB",
+            decomposition,
+            setup,
+            greedy.candidates().len(),
+            greedy.generators().len(),
+            counts.add,
+            counts.delete,
+            counts.relocate,
+            (greedy.recosted() - initial) as f64 / applied.max(1) as f64,
+            greedy.coverage_energy(),
+            greedy.conformity_energy(),
             peak_rss_mib().unwrap_or(f64::NAN),
         );
     }

@@ -1,0 +1,272 @@
+//! Candidate generators, their covering sets and their 2·L∞ neighbourhoods (paper §4).
+//!
+//! Every facet g induces a candidate generator with the metric 𝓜_g. Its covering set is
+//! C(g) = the component of g in {h : n_h · n_g ≥ cos ε ∧ d∞(c(h), Γ_g) ≤ 1}, which equals the paper's
+//! B(g, ε) ∩ {d∞ ≤ 1} restricted to the component of g (`notes/algorithm.md` §3.2), so no stored B is
+//! needed. The vertex neighbourhood V₂(g) is the set of vertices of F₂(g) — the component of g in
+//! {h : d∞(c(h), Γ_g) ≤ 2 ∧ n_h · n̄_g > 0} — lying within d∞ ≤ 2, together with the vertices of C(g);
+//! N_v = {g placed : v ∈ V₂(g)} is the paper's loose vertex coverage. The front-facing and
+//! connectivity guards of F₂ keep the 2-box from leaking to the far side of a thin plate.
+//!
+//! Facets whose metrics are bit-identical and which lie in each other's covering set induce the
+//! same C, V₂ and corners: they are one candidate (a planar box face is one candidate, not N/6).
+//! Covering sets are recomputed on demand rather than stored for every candidate, so memory stays
+//! O(N) where Σ|C| would be quadratic.
+
+use crate::components::FacetGeometry;
+use crate::epoch::EpochSet;
+use crate::metric::FacetMetric;
+use crate::topology::{NO_FACET, Topology};
+use glam::{DVec3, Vec3A};
+use obvhs::BvhBuildParams;
+use obvhs::aabb::Aabb;
+use obvhs::bvh2::Bvh2;
+use obvhs::bvh2::builder::build_bvh2;
+use rayon::prelude::*;
+
+/// What the decomposition reads: the mesh, facet geometry, the metrics and ε.
+#[derive(Clone, Copy, Debug)]
+pub struct DecompositionInput<'a> {
+    /// Vertex positions.
+    pub positions: &'a [DVec3],
+    /// Facet corner triples.
+    pub triangles: &'a [[u32; 3]],
+    /// Per-facet normal, centroid, area.
+    pub geometry: &'a [FacetGeometry],
+    /// Per-facet metric 𝓜_f.
+    pub metrics: &'a [FacetMetric],
+    /// Facet adjacency.
+    pub topology: &'a Topology,
+    /// cos ε, the tolerance-region threshold shared with the metric stage.
+    pub cos_epsilon: f64,
+}
+
+/// Reusable flood buffers.
+#[derive(Clone, Debug)]
+pub struct FloodScratch {
+    pub(crate) facets: EpochSet,
+    pub(crate) second: EpochSet,
+    pub(crate) vertices: EpochSet,
+    pub(crate) second_vertices: EpochSet,
+    stack: Vec<u32>,
+}
+
+impl FloodScratch {
+    /// Buffers for a mesh of `facets` facets and `vertices` vertices.
+    pub fn new(facets: usize, vertices: usize) -> Self {
+        FloodScratch {
+            facets: EpochSet::new(facets),
+            second: EpochSet::new(facets),
+            vertices: EpochSet::new(vertices),
+            second_vertices: EpochSet::new(vertices),
+            stack: Vec::new(),
+        }
+    }
+}
+
+/// C(g) into `out` (sorted facet ids) for the candidate of facet `g`.
+pub fn covering_set(
+    input: &DecompositionInput<'_>,
+    g: u32,
+    scratch: &mut FloodScratch,
+    out: &mut Vec<u32>,
+) {
+    let m = &input.metrics[g as usize];
+    let ng = input.geometry[g as usize].normal;
+    out.clear();
+    scratch.facets.clear();
+    scratch.facets.insert(g);
+    scratch.stack.clear();
+    scratch.stack.push(g);
+    while let Some(h) = scratch.stack.pop() {
+        out.push(h);
+        for &k in &input.topology.neighbors[h as usize] {
+            if k == NO_FACET || scratch.facets.contains(k) {
+                continue;
+            }
+            let gk = &input.geometry[k as usize];
+            if gk.normal.dot(ng) >= input.cos_epsilon && m.linf(gk.centroid) <= 1.0 {
+                scratch.facets.insert(k);
+                scratch.stack.push(k);
+            }
+        }
+    }
+    out.sort_unstable();
+}
+
+/// V₂(g) into `out` (sorted vertex ids), given C(g) as `covering`.
+pub fn vertex_cover(
+    input: &DecompositionInput<'_>,
+    g: u32,
+    covering: &[u32],
+    scratch: &mut FloodScratch,
+    out: &mut Vec<u32>,
+) {
+    let m = &input.metrics[g as usize];
+    out.clear();
+    scratch.vertices.clear();
+    for &h in covering {
+        for v in input.triangles[h as usize] {
+            if scratch.vertices.insert(v) {
+                out.push(v);
+            }
+        }
+    }
+    scratch.second.clear();
+    scratch.second.insert(g);
+    scratch.stack.clear();
+    scratch.stack.push(g);
+    while let Some(h) = scratch.stack.pop() {
+        for v in input.triangles[h as usize] {
+            if !scratch.vertices.contains(v) && m.linf(input.positions[v as usize]) <= 2.0 {
+                scratch.vertices.insert(v);
+                out.push(v);
+            }
+        }
+        for &k in &input.topology.neighbors[h as usize] {
+            if k == NO_FACET || scratch.second.contains(k) {
+                continue;
+            }
+            let gk = &input.geometry[k as usize];
+            if gk.normal.dot(m.normal) > 0.0 && m.linf(gk.centroid) <= 2.0 {
+                scratch.second.insert(k);
+                scratch.stack.push(k);
+            }
+        }
+    }
+    out.sort_unstable();
+}
+
+/// One candidate generator.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Candidate {
+    /// Its generator facet: the smallest facet id inducing it.
+    pub facet: u32,
+    /// |C|, the size of its covering set.
+    pub covering_size: u32,
+}
+
+/// The candidate generators of a surface and a BVH over their V₂ bounding boxes.
+#[derive(Clone)]
+pub struct Candidates {
+    /// Candidates in increasing generator-facet order.
+    pub list: Vec<Candidate>,
+    /// The candidate of each facet.
+    pub of_facet: Vec<u32>,
+    /// Axis-aligned bounds of each candidate's V₂, rounded outward to f32.
+    pub bounds: Vec<Aabb>,
+    bvh: Bvh2,
+}
+
+impl std::fmt::Debug for Candidates {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Candidates")
+            .field("count", &self.list.len())
+            .finish_non_exhaustive()
+    }
+}
+
+/// Rounds an f64 box outward to the nearest enclosing f32 box, so f32 overlap tests never miss.
+fn outward_aabb(lo: DVec3, hi: DVec3) -> Aabb {
+    let down = |x: f64| {
+        let y = x as f32;
+        if (y as f64) > x { y.next_down() } else { y }
+    };
+    let up = |x: f64| {
+        let y = x as f32;
+        if (y as f64) < x { y.next_up() } else { y }
+    };
+    Aabb::new(
+        Vec3A::new(down(lo.x), down(lo.y), down(lo.z)),
+        Vec3A::new(up(hi.x), up(hi.y), up(hi.z)),
+    )
+}
+
+impl Candidates {
+    /// Builds the candidates of every facet (in parallel on the current rayon pool).
+    pub fn new(input: &DecompositionInput<'_>) -> Self {
+        let n = input.geometry.len();
+        let nv = input.positions.len();
+        // Each facet's representative: the smallest facet of its covering set with a bit-identical
+        // metric (its own id when none is smaller).
+        let per_facet: Vec<(u32, u32, Aabb)> = (0..n as u32)
+            .into_par_iter()
+            .map_init(
+                || (FloodScratch::new(n, nv), Vec::new(), Vec::new()),
+                |(scratch, cov, verts), g| {
+                    covering_set(input, g, scratch, cov);
+                    let mine = &input.metrics[g as usize];
+                    let rep = cov
+                        .iter()
+                        .copied()
+                        .find(|&h| h < g && input.metrics[h as usize] == *mine)
+                        .unwrap_or(g);
+                    if rep != g {
+                        return (rep, 0, Aabb::empty());
+                    }
+                    vertex_cover(input, g, cov, scratch, verts);
+                    let (mut lo, mut hi) = (DVec3::INFINITY, DVec3::NEG_INFINITY);
+                    for &v in verts.iter() {
+                        let p = input.positions[v as usize];
+                        lo = lo.min(p);
+                        hi = hi.max(p);
+                    }
+                    (g, cov.len() as u32, outward_aabb(lo, hi))
+                },
+            )
+            .collect();
+        let mut list = Vec::new();
+        let mut bounds = Vec::new();
+        let mut index_of_facet = vec![u32::MAX; n];
+        for (g, &(rep, size, aabb)) in per_facet.iter().enumerate() {
+            if rep == g as u32 {
+                index_of_facet[g] = list.len() as u32;
+                list.push(Candidate {
+                    facet: g as u32,
+                    covering_size: size,
+                });
+                bounds.push(aabb);
+            }
+        }
+        // A representative's own representative is itself, so one hop resolves every facet.
+        let of_facet = per_facet
+            .iter()
+            .map(|&(rep, _, _)| index_of_facet[rep as usize])
+            .collect();
+        let bvh = build_bvh2(
+            &bounds,
+            BvhBuildParams::fast_build(),
+            &mut Default::default(),
+        );
+        Candidates {
+            list,
+            of_facet,
+            bounds,
+            bvh,
+        }
+    }
+
+    /// Candidates whose V₂ bounds overlap `query`, appended to `out` (unsorted, no duplicates).
+    pub fn overlapping(&self, query: &Aabb, out: &mut Vec<u32>) {
+        self.bvh.aabb_traverse(*query, |bvh, node| {
+            let node = &bvh.nodes[node as usize];
+            for slot in node.first_index..node.first_index + node.prim_count {
+                let c = bvh.primitive_indices[slot as usize];
+                if self.bounds[c as usize].intersect_aabb(query) {
+                    out.push(c);
+                }
+            }
+            true
+        });
+    }
+
+    /// Number of candidates.
+    pub fn len(&self) -> usize {
+        self.list.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.list.is_empty()
+    }
+}

@@ -1,0 +1,152 @@
+//! The decomposition energy E = E_v + α·E_f (paper §4) and its exact local deltas.
+//!
+//! Coverage: v(f) = #{g ∈ 𝒢 : f ∈ C(g)} and E_v = Σ_f (v(f) − 1)².
+//!
+//! Conformity, per vertex w with N_w = {g ∈ 𝒢 : w ∈ V₂(g)} and n = |N_w|:
+//! - n = 0: E_f(w) = 0;
+//! - n = 1: E_f(w) = ι(w), the isolated-subdomain rule ([`Isolation`]);
+//! - n ≥ 2: E_f(w) = κ / C(n, 2) · Σ_{g₁ < g₂} ‖χ_{w,g₁} − χ_{w,g₂}‖ (Φ_{g₁}(χ_{w,g₁}, w)/ḡ₁ + Φ_{g₂}(χ_{w,g₂}, w)/ḡ₂),
+//!
+//! where χ_{w,g} is g's corner vertex in the quadrant of w's metric coordinates, ḡ = (‖u_g‖ + ‖v_g‖)/2 and
+//! Φ_g(p, q) = 4·𝟙[d∞(p, q) ≤ ½]·(½ − |pq·u|/‖u‖²)(½ − |pq·v|/‖v‖²) is 1 at the corner and 0 at L∞ distance ½.
+//! The paper sums over g₁ ≠ g₂ (ordered pairs) and divides by C(n, 2), "the number of oriented pairs";
+//! κ = 2 is that literal reading, κ = 1 averages unordered pairs.
+
+use super::candidates::DecompositionInput;
+use crate::metric::FacetMetric;
+use glam::DVec3;
+
+/// The isolated-subdomain rule: E_f(w) when exactly one placed generator covers w.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Isolation {
+    /// ι(w) = 1 where w lies in a corner zone of its lone generator (Φ > 0), 0 elsewhere. The
+    /// default: applied at every vertex, the rule makes the first addition cost about as much as it
+    /// gains and the greedy stalls (`notes/algorithm.md` §3.7), contrary to the paper's behaviour.
+    #[default]
+    CornerZones,
+    /// ι(w) = 1 at every vertex covered by one generator only (the most literal reading).
+    AllVertices,
+    /// No isolation penalty.
+    Off,
+}
+
+/// Parameters of the energy.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EnergyParams {
+    /// α, the weight of conformity against coverage. Default 0.5 (the paper's).
+    pub alpha: f64,
+    /// κ, the pair normalisation (2: the paper's literal ordered-pair sum over C(n, 2)).
+    pub kappa: f64,
+    /// The isolated-subdomain rule.
+    pub isolation: Isolation,
+}
+
+impl Default for EnergyParams {
+    fn default() -> Self {
+        EnergyParams {
+            alpha: 0.5,
+            kappa: 2.0,
+            isolation: Isolation::CornerZones,
+        }
+    }
+}
+
+/// The corner of `m` in the quadrant of p's metric coordinates, as an index into
+/// [`FacetMetric::corners`] (order −−, +−, ++, −+).
+pub fn quadrant_corner(m: &FacetMetric, p: DVec3) -> usize {
+    let s = m.local(p);
+    match (s.x >= 0.0, s.y >= 0.0) {
+        (false, false) => 0,
+        (true, false) => 1,
+        (true, true) => 2,
+        (false, true) => 3,
+    }
+}
+
+/// Φ_g(χ, w): 4·(½ − |Δs|)(½ − |Δt|) inside the L∞ ball of radius ½ around the corner χ, else 0.
+pub fn importance(m: &FacetMetric, corner: DVec3, w: DVec3) -> f64 {
+    let d = w - corner;
+    let s = d.dot(m.u).abs() / m.u.length_squared();
+    let t = d.dot(m.v).abs() / m.v.length_squared();
+    if s <= 0.5 && t <= 0.5 {
+        4.0 * (0.5 - s) * (0.5 - t)
+    } else {
+        0.0
+    }
+}
+
+/// What the conformity of one vertex needs of one covering generator.
+#[derive(Clone, Copy, Debug)]
+struct CornerView {
+    /// χ_{w,g}: its corner vertex position in w's quadrant.
+    corner: DVec3,
+    /// Φ_g(χ_{w,g}, w) / ḡ.
+    weight: f64,
+    /// Φ > 0: w lies in g's corner zone.
+    in_zone: bool,
+}
+
+fn corner_view(input: &DecompositionInput<'_>, g_facet: u32, w: DVec3) -> CornerView {
+    let m = &input.metrics[g_facet as usize];
+    let corner = input.positions[m.corners[quadrant_corner(m, w)] as usize];
+    let phi = importance(m, corner, w);
+    let gbar = 0.5 * (m.u.length() + m.v.length());
+    CornerView {
+        corner,
+        weight: phi / gbar,
+        in_zone: phi > 0.0,
+    }
+}
+
+/// E_f(w) for the generators (given by their generator facets) covering vertex `w`.
+pub fn vertex_energy(
+    input: &DecompositionInput<'_>,
+    params: &EnergyParams,
+    w: u32,
+    covering_facets: &[u32],
+) -> f64 {
+    let p = input.positions[w as usize];
+    match covering_facets {
+        [] => 0.0,
+        [g] => match params.isolation {
+            Isolation::Off => 0.0,
+            Isolation::AllVertices => 1.0,
+            Isolation::CornerZones => {
+                if corner_view(input, *g, p).in_zone {
+                    1.0
+                } else {
+                    0.0
+                }
+            }
+        },
+        many => {
+            let mut views = [CornerView {
+                corner: DVec3::ZERO,
+                weight: 0.0,
+                in_zone: false,
+            }; 8];
+            let mut spill = Vec::new();
+            let views: &mut [CornerView] = if many.len() <= views.len() {
+                &mut views[..many.len()]
+            } else {
+                spill.resize(many.len(), views[0]);
+                &mut spill
+            };
+            for (view, &g) in views.iter_mut().zip(many) {
+                *view = corner_view(input, g, p);
+            }
+            let mut sum = 0.0;
+            for i in 0..views.len() {
+                for j in i + 1..views.len() {
+                    let (a, b) = (&views[i], &views[j]);
+                    let w = a.weight + b.weight;
+                    if w > 0.0 {
+                        sum += a.corner.distance(b.corner) * w;
+                    }
+                }
+            }
+            let n = many.len() as f64;
+            params.kappa * sum / (n * (n - 1.0) / 2.0)
+        }
+    }
+}

@@ -1,0 +1,679 @@
+//! Greedy generator placement (paper §4, Algorithm 2) with a version-stamped priority queue whose
+//! entries are re-costed only where an applied operator changed the energy.
+//!
+//! Operators: add(o) for an unplaced candidate, delete(g) for a placed one, relocate(g → t) for a
+//! placed g and an unplaced t among g's relocation targets (a seeded `relocate_fraction` sample of
+//! the candidates covered by g: a pure function of (seed, g, t)). Each operator's cost is its exact
+//! energy change ΔE = ΔE_v + α·ΔE_f. The queue pops the cheapest operator (ties: delete, relocate,
+//! add, then ids); it is applied only if ΔE < −τ with τ = 10⁻⁹·max(1, E), else the run has
+//! converged. After an application the dirty set — every candidate whose V₂ bounds overlap the V₂
+//! bounds of the generators just removed or added (a BVH query) — is re-costed before the next pop
+//! (eager mode, the paper's semantics): toggles of dirty candidates, relocations from dirty placed
+//! generators, and relocations onto dirty targets through the reverse target → sources map. Any
+//! other operator's cost depends only on coverage and vertex coverage the application did not touch.
+
+use super::candidates::{Candidates, DecompositionInput, FloodScratch, covering_set, vertex_cover};
+use super::energy::{EnergyParams, vertex_energy};
+use crate::rng::mix;
+use rayon::prelude::*;
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+/// Parameters of the decomposition.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DecompositionParams {
+    /// The energy (α, κ, isolation rule).
+    pub energy: EnergyParams,
+    /// Fraction of the candidates covered by a generator that are its relocation targets. Default
+    /// 0.2 (the paper's 20%).
+    pub relocate_fraction: f64,
+    /// Seed of the relocation samples.
+    pub seed: u64,
+}
+
+impl Default for DecompositionParams {
+    fn default() -> Self {
+        DecompositionParams {
+            energy: EnergyParams::default(),
+            relocate_fraction: 0.2,
+            seed: 1,
+        }
+    }
+}
+
+/// An operator on the generator set, by candidate index.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Operator {
+    /// Place candidate `o`.
+    Add(u32),
+    /// Remove placed generator `g`.
+    Delete(u32),
+    /// Replace placed generator `g` by candidate `t`.
+    Relocate(u32, u32),
+}
+
+impl Operator {
+    /// `add`, `delete` or `relocate`, as in the energy log.
+    pub fn name(self) -> &'static str {
+        match self {
+            Operator::Add(_) => "add",
+            Operator::Delete(_) => "delete",
+            Operator::Relocate(..) => "relocate",
+        }
+    }
+
+    fn rank(self) -> u8 {
+        match self {
+            Operator::Delete(_) => 0,
+            Operator::Relocate(..) => 1,
+            Operator::Add(_) => 2,
+        }
+    }
+
+    fn ids(self) -> (u32, u32) {
+        match self {
+            Operator::Add(o) | Operator::Delete(o) => (o, u32::MAX),
+            Operator::Relocate(g, t) => (g, t),
+        }
+    }
+
+    /// (removed, added) candidates.
+    fn effect(self) -> (Option<u32>, Option<u32>) {
+        match self {
+            Operator::Add(o) => (None, Some(o)),
+            Operator::Delete(g) => (Some(g), None),
+            Operator::Relocate(g, t) => (Some(g), Some(t)),
+        }
+    }
+}
+
+/// An operator's exact cost, split into its coverage and conformity parts.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Cost {
+    /// ΔE_v (an integer).
+    pub coverage: i64,
+    /// ΔE_f (not multiplied by α).
+    pub conformity: f64,
+}
+
+impl Cost {
+    /// ΔE = ΔE_v + α·ΔE_f.
+    pub fn total(&self, alpha: f64) -> f64 {
+        self.coverage as f64 + alpha * self.conformity
+    }
+}
+
+/// One applied operator, as logged.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LogEntry {
+    /// 1-based index of the application.
+    pub step: usize,
+    /// The operator.
+    pub operator: Operator,
+    /// Its ΔE.
+    pub delta: f64,
+    /// E_v after it.
+    pub coverage_energy: u64,
+    /// E_f after it (not multiplied by α).
+    pub conformity_energy: f64,
+}
+
+/// What one generator application changed, for the engine's messages.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Change {
+    /// The candidate removed, if any.
+    pub removed: Option<u32>,
+    /// The candidate added, if any.
+    pub added: Option<u32>,
+    /// Facets whose coverage v(f) changed.
+    pub facets: Vec<u32>,
+    /// Vertices whose conformity E_f(w) may have changed.
+    pub vertices: Vec<u32>,
+}
+
+/// Applied-operator counts by kind.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub struct OperatorCounts {
+    /// Additions.
+    pub add: usize,
+    /// Deletions.
+    pub delete: usize,
+    /// Relocations.
+    pub relocate: usize,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Entry {
+    key: f64,
+    op: Operator,
+    versions: (u32, u32),
+}
+
+impl Entry {
+    fn order(&self, other: &Self) -> Ordering {
+        let (a, b) = (self.op.ids(), other.op.ids());
+        self.key
+            .total_cmp(&other.key)
+            .then(self.op.rank().cmp(&other.op.rank()))
+            .then(a.cmp(&b))
+    }
+}
+
+impl PartialEq for Entry {
+    fn eq(&self, other: &Self) -> bool {
+        self.order(other) == Ordering::Equal
+    }
+}
+impl Eq for Entry {}
+impl PartialOrd for Entry {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for Entry {
+    /// Reversed so that `BinaryHeap` (a max-heap) pops the cheapest operator first.
+    fn cmp(&self, other: &Self) -> Ordering {
+        other.order(self)
+    }
+}
+
+/// The covering set and vertex neighbourhood of a placed generator.
+#[derive(Clone, Debug, Default)]
+struct PlacedSets {
+    facets: Vec<u32>,
+    vertices: Vec<u32>,
+}
+
+/// Outcome of [`Greedy::step`].
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct StepOutcome {
+    /// Operators applied in this step.
+    pub applied: usize,
+    /// No operator lowers E any more.
+    pub converged: bool,
+    /// What each application changed.
+    pub changes: Vec<Change>,
+    /// Operators re-costed in this step.
+    pub recosted: usize,
+}
+
+/// The greedy optimisation state: generators, coverage, vertex coverage, energies and the queue.
+#[derive(Clone, Debug)]
+pub struct Greedy {
+    params: DecompositionParams,
+    candidates: Candidates,
+    placed: Vec<bool>,
+    sets: Vec<Option<PlacedSets>>,
+    coverage: Vec<u32>,
+    vertex_cover: Vec<Vec<u32>>,
+    vertex_energy: Vec<f64>,
+    coverage_energy: u64,
+    conformity_energy: f64,
+    version: Vec<u32>,
+    targets: Vec<Vec<u32>>,
+    sources: Vec<Vec<u32>>,
+    heap: BinaryHeap<Entry>,
+    log: Vec<LogEntry>,
+    counts: OperatorCounts,
+    converged: bool,
+    recosted: usize,
+}
+
+impl Greedy {
+    /// Candidates of `input`, an empty generator set, and the queue filled with every addition.
+    pub fn new(input: &DecompositionInput<'_>, params: DecompositionParams) -> Self {
+        let candidates = Candidates::new(input);
+        let nc = candidates.len();
+        let nf = input.geometry.len();
+        let nv = input.positions.len();
+        let mut greedy = Greedy {
+            params,
+            placed: vec![false; nc],
+            sets: vec![None; nc],
+            coverage: vec![0; nf],
+            vertex_cover: vec![Vec::new(); nv],
+            vertex_energy: vec![0.0; nv],
+            coverage_energy: nf as u64,
+            conformity_energy: 0.0,
+            version: vec![0; nc],
+            targets: vec![Vec::new(); nc],
+            sources: vec![Vec::new(); nc],
+            heap: BinaryHeap::new(),
+            log: Vec::new(),
+            counts: OperatorCounts::default(),
+            converged: false,
+            recosted: 0,
+            candidates,
+        };
+        let all: Vec<Operator> = (0..nc as u32).map(Operator::Add).collect();
+        greedy.recost(input, &all);
+        greedy
+    }
+
+    /// The candidates.
+    pub fn candidates(&self) -> &Candidates {
+        &self.candidates
+    }
+
+    /// Placed generators (candidate indices), in increasing order.
+    pub fn generators(&self) -> Vec<u32> {
+        (0..self.placed.len() as u32)
+            .filter(|&c| self.placed[c as usize])
+            .collect()
+    }
+
+    /// v(f) per facet.
+    pub fn coverage(&self) -> &[u32] {
+        &self.coverage
+    }
+
+    /// E_f(w) per vertex.
+    pub fn vertex_energies(&self) -> &[f64] {
+        &self.vertex_energy
+    }
+
+    /// E_v, tracked incrementally.
+    pub fn coverage_energy(&self) -> u64 {
+        self.coverage_energy
+    }
+
+    /// E_f, tracked incrementally (not multiplied by α).
+    pub fn conformity_energy(&self) -> f64 {
+        self.conformity_energy
+    }
+
+    /// E = E_v + α·E_f.
+    pub fn energy(&self) -> f64 {
+        self.coverage_energy as f64 + self.params.energy.alpha * self.conformity_energy
+    }
+
+    /// The energy log, one entry per applied operator.
+    pub fn log(&self) -> &[LogEntry] {
+        &self.log
+    }
+
+    /// Applied operators by kind.
+    pub fn counts(&self) -> OperatorCounts {
+        self.counts
+    }
+
+    /// Whether no operator lowers the energy any more.
+    pub fn converged(&self) -> bool {
+        self.converged
+    }
+
+    /// Operators re-costed so far (the initial fill included).
+    pub fn recosted(&self) -> usize {
+        self.recosted
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &DecompositionParams {
+        &self.params
+    }
+
+    /// Relocation targets of candidate `g`: the sampled candidates covered by g (a pure function
+    /// of the seed, g and its covering set).
+    fn sample_targets(&self, g: u32, covering: &[u32]) -> Vec<u32> {
+        let threshold = (self.params.relocate_fraction.clamp(0.0, 1.0) * u64::MAX as f64) as u64;
+        let mut targets: Vec<u32> = covering
+            .iter()
+            .map(|&f| self.candidates.of_facet[f as usize])
+            .filter(|&t| t != g && mix(mix(self.params.seed, g as u64), t as u64) < threshold)
+            .collect();
+        targets.sort_unstable();
+        targets.dedup();
+        targets
+    }
+
+    /// Whether `op` can be applied in the current state.
+    fn feasible(&self, op: Operator) -> bool {
+        match op {
+            Operator::Add(o) => !self.placed[o as usize],
+            Operator::Delete(g) => self.placed[g as usize],
+            Operator::Relocate(g, t) => self.placed[g as usize] && !self.placed[t as usize],
+        }
+    }
+
+    /// The exact cost of a feasible operator, from the current state (read-only).
+    pub fn evaluate(
+        &self,
+        input: &DecompositionInput<'_>,
+        op: Operator,
+        scratch: &mut FloodScratch,
+    ) -> Cost {
+        let (removed, added) = op.effect();
+        let mut add_facets = Vec::new();
+        let mut add_vertices = Vec::new();
+        if let Some(a) = added {
+            let g = self.candidates.list[a as usize].facet;
+            covering_set(input, g, scratch, &mut add_facets);
+            vertex_cover(input, g, &add_facets, scratch, &mut add_vertices);
+        }
+        let empty = PlacedSets::default();
+        let rem = removed.map_or(&empty, |r| self.sets[r as usize].as_ref().expect("placed"));
+
+        scratch.facets.clear();
+        for &f in &rem.facets {
+            scratch.facets.insert(f);
+        }
+        scratch.second.clear();
+        let mut coverage = 0i64;
+        for &f in &add_facets {
+            scratch.second.insert(f);
+            if !scratch.facets.contains(f) {
+                coverage += 2 * self.coverage[f as usize] as i64 - 1;
+            }
+        }
+        for &f in &rem.facets {
+            if !scratch.second.contains(f) {
+                coverage += 3 - 2 * self.coverage[f as usize] as i64;
+            }
+        }
+
+        scratch.vertices.clear();
+        for &w in &rem.vertices {
+            scratch.vertices.insert(w);
+        }
+        scratch.second_vertices.clear();
+        let mut conformity = 0.0;
+        let mut list = Vec::new();
+        let eval = |w: u32, list: &mut Vec<u32>| {
+            list.clear();
+            list.extend(
+                self.vertex_cover[w as usize]
+                    .iter()
+                    .copied()
+                    .filter(|&c| Some(c) != removed)
+                    .map(|c| self.candidates.list[c as usize].facet),
+            );
+            if let Some(a) = added {
+                list.push(self.candidates.list[a as usize].facet);
+            }
+            vertex_energy(input, &self.params.energy, w, list) - self.vertex_energy[w as usize]
+        };
+        for &w in &add_vertices {
+            scratch.second_vertices.insert(w);
+            conformity += eval(w, &mut list);
+        }
+        for &w in &rem.vertices {
+            if !scratch.second_vertices.contains(w) {
+                conformity += eval(w, &mut list);
+            }
+        }
+        Cost {
+            coverage,
+            conformity,
+        }
+    }
+
+    /// Evaluates `ops` in parallel and pushes the feasible ones with fresh version stamps.
+    fn recost(&mut self, input: &DecompositionInput<'_>, ops: &[Operator]) {
+        let (nf, nv) = (input.geometry.len(), input.positions.len());
+        let this = &*self;
+        let costs: Vec<Option<f64>> = ops
+            .par_iter()
+            .with_min_len(16)
+            .map_init(
+                || FloodScratch::new(nf, nv),
+                |scratch, &op| {
+                    this.feasible(op).then(|| {
+                        this.evaluate(input, op, scratch)
+                            .total(this.params.energy.alpha)
+                    })
+                },
+            )
+            .collect();
+        self.recosted += ops.len();
+        for (&op, cost) in ops.iter().zip(costs) {
+            if let Some(key) = cost {
+                let (a, b) = op.ids();
+                let versions = (
+                    self.version[a as usize],
+                    if b == u32::MAX {
+                        0
+                    } else {
+                        self.version[b as usize]
+                    },
+                );
+                self.heap.push(Entry { key, op, versions });
+            }
+        }
+    }
+
+    fn is_current(&self, e: &Entry) -> bool {
+        let (a, b) = e.op.ids();
+        self.version[a as usize] == e.versions.0
+            && (b == u32::MAX || self.version[b as usize] == e.versions.1)
+            && self.feasible(e.op)
+    }
+
+    /// Applies `op` to the state (coverage, vertex coverage, energies, placed sets, targets).
+    fn apply(
+        &mut self,
+        input: &DecompositionInput<'_>,
+        op: Operator,
+        scratch: &mut FloodScratch,
+    ) -> Change {
+        let (removed, added) = op.effect();
+        let mut change = Change {
+            removed,
+            added,
+            ..Change::default()
+        };
+        if let Some(r) = removed {
+            let sets = self.sets[r as usize].take().expect("placed");
+            self.placed[r as usize] = false;
+            for &f in &sets.facets {
+                let v = &mut self.coverage[f as usize];
+                self.coverage_energy = self.coverage_energy + 3 - 2 * *v as u64;
+                *v -= 1;
+            }
+            for &w in &sets.vertices {
+                self.vertex_cover[w as usize].retain(|&c| c != r);
+            }
+            for &t in &std::mem::take(&mut self.targets[r as usize]) {
+                self.sources[t as usize].retain(|&s| s != r);
+            }
+            change.facets.extend_from_slice(&sets.facets);
+            change.vertices.extend_from_slice(&sets.vertices);
+        }
+        if let Some(a) = added {
+            let g = self.candidates.list[a as usize].facet;
+            let mut sets = PlacedSets::default();
+            covering_set(input, g, scratch, &mut sets.facets);
+            vertex_cover(input, g, &sets.facets, scratch, &mut sets.vertices);
+            for &f in &sets.facets {
+                let v = &mut self.coverage[f as usize];
+                self.coverage_energy = self.coverage_energy + 2 * *v as u64 - 1;
+                *v += 1;
+            }
+            for &w in &sets.vertices {
+                self.vertex_cover[w as usize].push(a);
+            }
+            let targets = self.sample_targets(a, &sets.facets);
+            for &t in &targets {
+                self.sources[t as usize].push(a);
+            }
+            self.targets[a as usize] = targets;
+            change.facets.extend_from_slice(&sets.facets);
+            change.vertices.extend_from_slice(&sets.vertices);
+            self.placed[a as usize] = true;
+            self.sets[a as usize] = Some(sets);
+        }
+        change.facets.sort_unstable();
+        change.facets.dedup();
+        change.vertices.sort_unstable();
+        change.vertices.dedup();
+        let mut list = Vec::new();
+        for &w in &change.vertices {
+            list.clear();
+            list.extend(
+                self.vertex_cover[w as usize]
+                    .iter()
+                    .map(|&c| self.candidates.list[c as usize].facet),
+            );
+            let e = vertex_energy(input, &self.params.energy, w, &list);
+            self.conformity_energy += e - self.vertex_energy[w as usize];
+            self.vertex_energy[w as usize] = e;
+        }
+        change
+    }
+
+    /// The operators whose cost the change can have altered.
+    fn dirty_operators(&mut self, change: &Change) -> Vec<Operator> {
+        let mut dirty = Vec::new();
+        for c in [change.removed, change.added].into_iter().flatten() {
+            self.candidates
+                .overlapping(&self.candidates.bounds[c as usize], &mut dirty);
+        }
+        dirty.sort_unstable();
+        dirty.dedup();
+        for &o in &dirty {
+            self.version[o as usize] = self.version[o as usize].wrapping_add(1);
+        }
+        let mut ops = Vec::new();
+        for &o in &dirty {
+            if self.placed[o as usize] {
+                ops.push(Operator::Delete(o));
+                ops.extend(
+                    self.targets[o as usize]
+                        .iter()
+                        .map(|&t| Operator::Relocate(o, t)),
+                );
+            } else {
+                ops.push(Operator::Add(o));
+            }
+        }
+        for &t in &dirty {
+            for &p in &self.sources[t as usize] {
+                if dirty.binary_search(&p).is_err() {
+                    ops.push(Operator::Relocate(p, t));
+                }
+            }
+        }
+        ops
+    }
+
+    /// Applies up to `budget` operators (each followed by re-costing its dirty set). The state after
+    /// k applications is the same whatever the budgets that got there.
+    pub fn step(&mut self, input: &DecompositionInput<'_>, budget: usize) -> StepOutcome {
+        let mut outcome = StepOutcome::default();
+        let recosted_before = self.recosted;
+        let mut scratch = FloodScratch::new(input.geometry.len(), input.positions.len());
+        while outcome.applied < budget && !self.converged {
+            let Some(entry) = self.heap.pop() else {
+                self.converged = true;
+                break;
+            };
+            if !self.is_current(&entry) {
+                continue;
+            }
+            let tau = 1e-9 * self.energy().max(1.0);
+            if entry.key >= -tau {
+                self.heap.push(entry);
+                self.converged = true;
+                break;
+            }
+            let change = self.apply(input, entry.op, &mut scratch);
+            match entry.op {
+                Operator::Add(_) => self.counts.add += 1,
+                Operator::Delete(_) => self.counts.delete += 1,
+                Operator::Relocate(..) => self.counts.relocate += 1,
+            }
+            self.log.push(LogEntry {
+                step: self.log.len() + 1,
+                operator: entry.op,
+                delta: entry.key,
+                coverage_energy: self.coverage_energy,
+                conformity_energy: self.conformity_energy,
+            });
+            let ops = self.dirty_operators(&change);
+            self.recost(input, &ops);
+            outcome.changes.push(change);
+            outcome.applied += 1;
+            if self.heap.len() > 4 * self.placed.len() + 1024 {
+                self.compact();
+            }
+        }
+        outcome.converged = self.converged;
+        outcome.recosted = self.recosted - recosted_before;
+        outcome
+    }
+
+    /// Drops stale entries from the heap.
+    fn compact(&mut self) {
+        let heap = std::mem::take(&mut self.heap);
+        self.heap = heap.into_iter().filter(|e| self.is_current(e)).collect();
+    }
+
+    /// Runs to convergence.
+    pub fn run(&mut self, input: &DecompositionInput<'_>) {
+        while !self.converged {
+            self.step(input, usize::MAX);
+        }
+    }
+
+    /// The cheapest feasible operator evaluated from scratch over every add, delete and relocation
+    /// (for checks on small meshes; costs one evaluation per operator).
+    pub fn best_operator_exhaustive(
+        &self,
+        input: &DecompositionInput<'_>,
+    ) -> Option<(Operator, f64)> {
+        let mut ops: Vec<Operator> = Vec::new();
+        for c in 0..self.placed.len() as u32 {
+            if self.placed[c as usize] {
+                ops.push(Operator::Delete(c));
+                ops.extend(
+                    self.targets[c as usize]
+                        .iter()
+                        .filter(|&&t| !self.placed[t as usize])
+                        .map(|&t| Operator::Relocate(c, t)),
+                );
+            } else {
+                ops.push(Operator::Add(c));
+            }
+        }
+        let mut scratch = FloodScratch::new(input.geometry.len(), input.positions.len());
+        ops.into_iter()
+            .map(|op| {
+                (
+                    op,
+                    self.evaluate(input, op, &mut scratch)
+                        .total(self.params.energy.alpha),
+                )
+            })
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+    }
+}
+
+/// E_v and E_f of the generator set `generators` (candidate indices), from scratch.
+pub fn energy_from_scratch(
+    input: &DecompositionInput<'_>,
+    candidates: &Candidates,
+    params: &EnergyParams,
+    generators: &[u32],
+) -> (u64, f64) {
+    let mut coverage = vec![0u32; input.geometry.len()];
+    let mut cover: Vec<Vec<u32>> = vec![Vec::new(); input.positions.len()];
+    let mut scratch = FloodScratch::new(input.geometry.len(), input.positions.len());
+    let (mut facets, mut vertices) = (Vec::new(), Vec::new());
+    for &c in generators {
+        let g = candidates.list[c as usize].facet;
+        covering_set(input, g, &mut scratch, &mut facets);
+        vertex_cover(input, g, &facets, &mut scratch, &mut vertices);
+        for &f in &facets {
+            coverage[f as usize] += 1;
+        }
+        for &w in &vertices {
+            cover[w as usize].push(g);
+        }
+    }
+    let ev = coverage.iter().map(|&v| (v as i64 - 1).pow(2) as u64).sum();
+    let ef = cover
+        .iter()
+        .enumerate()
+        .map(|(w, list)| vertex_energy(input, params, w as u32, list))
+        .sum();
+    (ev, ef)
+}
