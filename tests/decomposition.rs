@@ -1,0 +1,285 @@
+//! The greedy decomposition (paper §4): exact incremental energies, budget and thread independence,
+//! the stopping rule, and known answers.
+
+mod common;
+
+use rectmesh::TriMesh;
+use rectmesh::components::FacetGeometry;
+use rectmesh::decomposition::candidates::{FloodScratch, covering_set};
+use rectmesh::decomposition::{
+    DecompositionInput, DecompositionParams, EnergyParams, Greedy, Operator, energy_from_scratch,
+};
+use rectmesh::metric::{FacetMetric, MetricInput, MetricParams, compute_metrics};
+use rectmesh::shapes::{Shape, ShapeParams, generate};
+use rectmesh::topology::Topology;
+
+struct Prepared {
+    mesh: TriMesh,
+    topology: Topology,
+    geometry: Vec<FacetGeometry>,
+    metrics: Vec<FacetMetric>,
+    cos_epsilon: f64,
+}
+
+impl Prepared {
+    fn new(mesh: TriMesh, epsilon_deg: f64) -> Self {
+        let topology = Topology::new(&mesh);
+        let geometry = FacetGeometry::of_mesh(&mesh, &topology);
+        let params = MetricParams {
+            epsilon_deg,
+            ..MetricParams::default()
+        };
+        let mut metrics = vec![FacetMetric::default(); mesh.facet_count()];
+        let input = MetricInput::new(&mesh.positions, &mesh.triangles, &geometry, &topology);
+        compute_metrics(&input, &params, &mut metrics, &|_| {});
+        Prepared {
+            cos_epsilon: params.cos_epsilon(),
+            mesh,
+            topology,
+            geometry,
+            metrics,
+        }
+    }
+
+    fn input(&self) -> DecompositionInput<'_> {
+        DecompositionInput {
+            positions: &self.mesh.positions,
+            triangles: &self.mesh.triangles,
+            geometry: &self.geometry,
+            metrics: &self.metrics,
+            topology: &self.topology,
+            cos_epsilon: self.cos_epsilon,
+        }
+    }
+}
+
+fn shape(s: Shape, resolution: u32, jitter: f64) -> TriMesh {
+    generate(
+        s,
+        &ShapeParams {
+            resolution,
+            jitter,
+            seed: 3,
+        },
+    )
+}
+
+fn params(alpha: f64) -> DecompositionParams {
+    DecompositionParams {
+        energy: EnergyParams {
+            alpha,
+            ..EnergyParams::default()
+        },
+        ..Default::default()
+    }
+}
+
+#[test]
+fn box_gets_six_generators_and_a_partition() {
+    for (resolution, jitter) in [(2, 0.0), (6, 0.0), (9, 0.3)] {
+        let p = Prepared::new(shape(Shape::Box, resolution, jitter), 15.0);
+        let input = p.input();
+        let mut g = Greedy::new(&input, params(0.5));
+        g.run(&input);
+        assert_eq!(g.generators().len(), 6, "resolution {resolution}");
+        assert_eq!(g.coverage_energy(), 0);
+        assert!(
+            g.coverage().iter().all(|&v| v == 1),
+            "no orphans, no overlaps"
+        );
+    }
+}
+
+#[test]
+fn incremental_energy_equals_from_scratch() {
+    for mesh in [
+        shape(Shape::Torus, 20, 0.2),
+        shape(Shape::CadPart, 8, 0.0),
+        shape(Shape::Saddle, 16, 0.0),
+    ] {
+        let p = Prepared::new(mesh, 15.0);
+        let input = p.input();
+        let mut g = Greedy::new(&input, params(0.5));
+        let mut checks = 0;
+        while !g.converged() {
+            g.step(&input, 3);
+            let (ev, ef) =
+                energy_from_scratch(&input, g.candidates(), &g.params().energy, &g.generators());
+            assert_eq!(g.coverage_energy(), ev, "E_v is exact");
+            assert!(
+                (g.conformity_energy() - ef).abs() <= 1e-9 * ef.abs().max(1.0),
+                "E_f {} vs from scratch {ef}",
+                g.conformity_energy()
+            );
+            checks += 1;
+        }
+        assert!(checks > 3);
+    }
+}
+
+#[test]
+fn result_does_not_depend_on_the_budget_or_threads() {
+    let p = Prepared::new(shape(Shape::Torus, 18, 0.3), 15.0);
+    let input = p.input();
+    let run = |budget: usize, threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut g = Greedy::new(&input, params(0.5));
+            while !g.converged() {
+                g.step(&input, budget);
+            }
+            (g.generators(), g.log().to_vec())
+        })
+    };
+    let reference = run(usize::MAX, 2);
+    assert!(!reference.1.is_empty());
+    assert_eq!(run(1, 2), reference, "budget 1");
+    assert_eq!(run(7, 1), reference, "budget 7, one thread");
+}
+
+#[test]
+fn every_applied_operator_lowers_the_energy_and_none_remains() {
+    for mesh in [
+        shape(Shape::Saddle, 10, 0.0),
+        shape(Shape::Sphere, 3, 0.0),
+        shape(Shape::CappedCylinder, 12, 0.0),
+    ] {
+        let p = Prepared::new(mesh, 15.0);
+        let input = p.input();
+        let mut g = Greedy::new(&input, params(0.5));
+        g.run(&input);
+        let mut previous = f64::INFINITY;
+        for entry in g.log() {
+            assert!(entry.delta < 0.0, "{:?} raised E", entry.operator);
+            let e = entry.coverage_energy as f64 + 0.5 * entry.conformity_energy;
+            assert!(e < previous + 1e-9);
+            previous = e;
+        }
+        let (op, cost) = g
+            .best_operator_exhaustive(&input)
+            .expect("some operator exists");
+        let tau = 1e-9 * g.energy().max(1.0);
+        assert!(cost >= -tau, "{op:?} would still lower E by {cost}");
+    }
+}
+
+#[test]
+fn first_operator_is_the_best_addition() {
+    let p = Prepared::new(shape(Shape::CadPart, 8, 0.2), 15.0);
+    let input = p.input();
+    // α = 0: the addition with the largest covering set.
+    let mut g = Greedy::new(&input, params(0.0));
+    g.step(&input, 1);
+    let Operator::Add(first) = g.log()[0].operator else {
+        panic!("first operator is an addition")
+    };
+    let largest = g
+        .candidates()
+        .list
+        .iter()
+        .map(|c| c.covering_size)
+        .max()
+        .unwrap();
+    assert_eq!(g.candidates().list[first as usize].covering_size, largest);
+    // α = 0.5: the addition with the lowest ΔE_v + α·ΔE_f from scratch.
+    let mut g = Greedy::new(&input, params(0.5));
+    let fresh = g.clone();
+    g.step(&input, 1);
+    let Operator::Add(first) = g.log()[0].operator else {
+        panic!("first operator is an addition")
+    };
+    let mut scratch = FloodScratch::new(p.geometry.len(), p.mesh.positions.len());
+    let (mut best, mut best_cost) = (u32::MAX, f64::INFINITY);
+    for c in 0..fresh.candidates().len() as u32 {
+        let facet = fresh.candidates().list[c as usize].facet;
+        let mut cov = Vec::new();
+        covering_set(&input, facet, &mut scratch, &mut cov);
+        let (ev, ef) =
+            energy_from_scratch(&input, fresh.candidates(), &fresh.params().energy, &[c]);
+        let cost = ev as f64 - p.geometry.len() as f64 + 0.5 * ef;
+        assert_eq!(
+            ev as usize,
+            p.geometry.len() - cov.len(),
+            "one generator leaves the rest orphans"
+        );
+        if cost < best_cost {
+            (best, best_cost) = (c, cost);
+        }
+    }
+    assert!(
+        (g.log()[0].delta - best_cost).abs() < 1e-9,
+        "{} vs {best_cost}",
+        g.log()[0].delta
+    );
+    assert_eq!(first, best);
+}
+
+/// Mean over placed generators' corners of the distance to the nearest corner vertex of another
+/// generator, in units of the generator's mean half-axis ḡ: 0 when corners meet exactly.
+fn corner_misalignment(p: &Prepared, g: &Greedy) -> f64 {
+    let gens = g.generators();
+    let facets: Vec<u32> = gens
+        .iter()
+        .map(|&c| g.candidates().list[c as usize].facet)
+        .collect();
+    let mut total = 0.0;
+    let mut count = 0;
+    for (i, &f) in facets.iter().enumerate() {
+        let m = &p.metrics[f as usize];
+        let gbar = 0.5 * (m.u.length() + m.v.length());
+        for &cv in &m.corners {
+            let a = p.mesh.positions[cv as usize];
+            let nearest = facets
+                .iter()
+                .enumerate()
+                .filter(|&(j, _)| j != i)
+                .flat_map(|(_, &h)| p.metrics[h as usize].corners)
+                .map(|w| a.distance(p.mesh.positions[w as usize]))
+                .fold(f64::INFINITY, f64::min);
+            if nearest.is_finite() {
+                total += (nearest / gbar).min(2.0);
+                count += 1;
+            }
+        }
+    }
+    total / count.max(1) as f64
+}
+
+/// Paper Fig. 6–7: with α = 0.5 the final placement has a lower conformity energy E_f (measured with
+/// the same α-independent definition for both runs) and its metric corners lie closer to other
+/// generators' corners ([`corner_misalignment`]) than with α = 0, which optimises coverage only.
+#[test]
+fn conformity_term_aligns_corners() {
+    for (mesh, epsilon) in [
+        (shape(Shape::Sphere, 8, 0.0), 15.0),
+        (shape(Shape::Saddle, 16, 0.0), 10.0),
+    ] {
+        let p = Prepared::new(mesh, epsilon);
+        let input = p.input();
+        let mut with = Greedy::new(&input, params(0.5));
+        with.run(&input);
+        let mut without = Greedy::new(&input, params(0.0));
+        without.run(&input);
+        // Both final states evaluated with the α = 0.5 energy's conformity term.
+        let energy = EnergyParams::default();
+        let (_, ef_with) =
+            energy_from_scratch(&input, with.candidates(), &energy, &with.generators());
+        let (_, ef_without) =
+            energy_from_scratch(&input, without.candidates(), &energy, &without.generators());
+        assert!(
+            ef_with < ef_without,
+            "E_f with α = 0.5: {ef_with}, with α = 0: {ef_without}"
+        );
+        let (a, b) = (
+            corner_misalignment(&p, &with),
+            corner_misalignment(&p, &without),
+        );
+        assert!(
+            a < b,
+            "corner misalignment with α = 0.5: {a}, with α = 0: {b}"
+        );
+    }
+}
