@@ -64,7 +64,7 @@ impl FloodScratch {
     }
 }
 
-/// C(g) into `out` (sorted facet ids) for the candidate of facet `g`.
+/// C(g) into `out` (facet ids in flood order, deterministic) for the candidate of facet `g`.
 pub fn covering_set(
     input: &DecompositionInput<'_>,
     g: u32,
@@ -91,10 +91,9 @@ pub fn covering_set(
             }
         }
     }
-    out.sort_unstable();
 }
 
-/// V₂(g) into `out` (sorted vertex ids), given C(g) as `covering`.
+/// V₂(g) into `out` (vertex ids in a deterministic order), given C(g) as `covering`.
 pub fn vertex_cover(
     input: &DecompositionInput<'_>,
     g: u32,
@@ -134,7 +133,6 @@ pub fn vertex_cover(
             }
         }
     }
-    out.sort_unstable();
 }
 
 /// One candidate generator.
@@ -155,6 +153,9 @@ pub struct Candidates {
     pub of_facet: Vec<u32>,
     /// Axis-aligned bounds of each candidate's V₂, rounded outward to f32.
     pub bounds: Vec<Aabb>,
+    /// max_{w ∈ V₂} d∞(w, Γ) of each candidate (≤ 2 but for vertices of large covering facets): V₂
+    /// lies in the prism {p : |Γp·u|/‖u‖² ≤ reach, |Γp·v|/‖v‖² ≤ reach}.
+    pub reach: Vec<f64>,
     bvh: Bvh2,
 }
 
@@ -189,7 +190,7 @@ impl Candidates {
         let nv = input.positions.len();
         // Each facet's representative: the smallest facet of its covering set with a bit-identical
         // metric (its own id when none is smaller).
-        let per_facet: Vec<(u32, u32, Aabb)> = (0..n as u32)
+        let per_facet: Vec<(u32, u32, Aabb, f64)> = (0..n as u32)
             .into_par_iter()
             .map_init(
                 || (FloodScratch::new(n, nv), Vec::new(), Vec::new()),
@@ -199,26 +200,30 @@ impl Candidates {
                     let rep = cov
                         .iter()
                         .copied()
-                        .find(|&h| h < g && input.metrics[h as usize] == *mine)
+                        .filter(|&h| input.metrics[h as usize] == *mine)
+                        .min()
                         .unwrap_or(g);
                     if rep != g {
-                        return (rep, 0, Aabb::empty());
+                        return (rep, 0, Aabb::empty(), 0.0);
                     }
                     vertex_cover(input, g, cov, scratch, verts);
                     let (mut lo, mut hi) = (DVec3::INFINITY, DVec3::NEG_INFINITY);
+                    let mut reach = 0.0f64;
                     for &v in verts.iter() {
                         let p = input.positions[v as usize];
                         lo = lo.min(p);
                         hi = hi.max(p);
+                        reach = reach.max(mine.linf(p));
                     }
-                    (g, cov.len() as u32, outward_aabb(lo, hi))
+                    (g, cov.len() as u32, outward_aabb(lo, hi), reach)
                 },
             )
             .collect();
         let mut list = Vec::new();
         let mut bounds = Vec::new();
+        let mut reaches = Vec::new();
         let mut index_of_facet = vec![u32::MAX; n];
-        for (g, &(rep, size, aabb)) in per_facet.iter().enumerate() {
+        for (g, &(rep, size, aabb, reach)) in per_facet.iter().enumerate() {
             if rep == g as u32 {
                 index_of_facet[g] = list.len() as u32;
                 list.push(Candidate {
@@ -226,12 +231,13 @@ impl Candidates {
                     covering_size: size,
                 });
                 bounds.push(aabb);
+                reaches.push(reach);
             }
         }
         // A representative's own representative is itself, so one hop resolves every facet.
         let of_facet = per_facet
             .iter()
-            .map(|&(rep, _, _)| index_of_facet[rep as usize])
+            .map(|&(rep, ..)| index_of_facet[rep as usize])
             .collect();
         let bvh = build_bvh2(
             &bounds,
@@ -242,6 +248,7 @@ impl Candidates {
             list,
             of_facet,
             bounds,
+            reach: reaches,
             bvh,
         }
     }
@@ -258,6 +265,22 @@ impl Candidates {
             }
             true
         });
+    }
+
+    /// Whether the box `b` can meet the prism of candidate `c` that holds its V₂ (separating axes
+    /// u and v of its metric): a necessary condition for V₂(c) to meet anything inside `b`.
+    pub fn prism_meets(&self, input: &DecompositionInput<'_>, c: u32, b: &Aabb) -> bool {
+        let m = &input.metrics[self.list[c as usize].facet as usize];
+        let lo = DVec3::new(b.min.x as f64, b.min.y as f64, b.min.z as f64);
+        let hi = DVec3::new(b.max.x as f64, b.max.y as f64, b.max.z as f64);
+        let (center, half) = (0.5 * (lo + hi), 0.5 * (hi - lo));
+        let reach = self.reach[c as usize] * (1.0 + 1e-9);
+        [m.u, m.v].iter().all(|axis| {
+            let len = axis.length();
+            let dir = *axis / len;
+            let offset = (center - m.center).dot(dir).abs();
+            offset - dir.abs().dot(half) <= reach * len
+        })
     }
 
     /// Number of candidates.

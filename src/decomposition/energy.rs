@@ -75,78 +75,89 @@ pub fn importance(m: &FacetMetric, corner: DVec3, w: DVec3) -> f64 {
     }
 }
 
-/// What the conformity of one vertex needs of one covering generator.
-#[derive(Clone, Copy, Debug)]
-struct CornerView {
+/// What the conformity of one vertex needs of one covering generator: cached per (vertex, placed
+/// generator) while the generator stays placed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CornerView {
+    /// The candidate (or any id the caller uses for the generator).
+    pub generator: u32,
     /// χ_{w,g}: its corner vertex position in w's quadrant.
-    corner: DVec3,
+    pub corner: DVec3,
     /// Φ_g(χ_{w,g}, w) / ḡ.
-    weight: f64,
-    /// Φ > 0: w lies in g's corner zone.
-    in_zone: bool,
+    pub weight: f64,
 }
 
-fn corner_view(input: &DecompositionInput<'_>, g_facet: u32, w: DVec3) -> CornerView {
-    let m = &input.metrics[g_facet as usize];
-    let corner = input.positions[m.corners[quadrant_corner(m, w)] as usize];
-    let phi = importance(m, corner, w);
-    let gbar = 0.5 * (m.u.length() + m.v.length());
-    CornerView {
-        corner,
-        weight: phi / gbar,
-        in_zone: phi > 0.0,
+impl CornerView {
+    /// The view of vertex `w` from the generator with generator facet `g_facet`.
+    pub fn new(input: &DecompositionInput<'_>, generator: u32, g_facet: u32, w: u32) -> Self {
+        let m = &input.metrics[g_facet as usize];
+        let p = input.positions[w as usize];
+        let corner = input.positions[m.corners[quadrant_corner(m, p)] as usize];
+        let gbar = 0.5 * (m.u.length() + m.v.length());
+        CornerView {
+            generator,
+            corner,
+            weight: importance(m, corner, p) / gbar,
+        }
+    }
+
+    /// Φ > 0: the vertex lies in the generator's corner zone.
+    pub fn in_zone(&self) -> bool {
+        self.weight > 0.0
     }
 }
 
-/// E_f(w) for the generators (given by their generator facets) covering vertex `w`.
+/// One unordered pair's term ‖χ₁ − χ₂‖ (Φ₁/ḡ₁ + Φ₂/ḡ₂).
+pub fn pair_term(a: &CornerView, b: &CornerView) -> f64 {
+    let w = a.weight + b.weight;
+    if w > 0.0 {
+        a.corner.distance(b.corner) * w
+    } else {
+        0.0
+    }
+}
+
+impl EnergyParams {
+    /// E_f(w) from the number n of covering generators, the pair sum P = Σ_{pairs} term and, for
+    /// n = 1, the lone generator's view.
+    pub fn vertex_energy_from(&self, n: usize, pair_sum: f64, lone: Option<&CornerView>) -> f64 {
+        match n {
+            0 => 0.0,
+            1 => match self.isolation {
+                Isolation::Off => 0.0,
+                Isolation::AllVertices => 1.0,
+                Isolation::CornerZones => {
+                    if lone.is_some_and(CornerView::in_zone) {
+                        1.0
+                    } else {
+                        0.0
+                    }
+                }
+            },
+            _ => {
+                let n = n as f64;
+                self.kappa * pair_sum / (n * (n - 1.0) / 2.0)
+            }
+        }
+    }
+}
+
+/// E_f(w) from scratch for the generators (given as (id, generator facet)) covering vertex `w`.
 pub fn vertex_energy(
     input: &DecompositionInput<'_>,
     params: &EnergyParams,
     w: u32,
-    covering_facets: &[u32],
+    covering: &[(u32, u32)],
 ) -> f64 {
-    let p = input.positions[w as usize];
-    match covering_facets {
-        [] => 0.0,
-        [g] => match params.isolation {
-            Isolation::Off => 0.0,
-            Isolation::AllVertices => 1.0,
-            Isolation::CornerZones => {
-                if corner_view(input, *g, p).in_zone {
-                    1.0
-                } else {
-                    0.0
-                }
-            }
-        },
-        many => {
-            let mut views = [CornerView {
-                corner: DVec3::ZERO,
-                weight: 0.0,
-                in_zone: false,
-            }; 8];
-            let mut spill = Vec::new();
-            let views: &mut [CornerView] = if many.len() <= views.len() {
-                &mut views[..many.len()]
-            } else {
-                spill.resize(many.len(), views[0]);
-                &mut spill
-            };
-            for (view, &g) in views.iter_mut().zip(many) {
-                *view = corner_view(input, g, p);
-            }
-            let mut sum = 0.0;
-            for i in 0..views.len() {
-                for j in i + 1..views.len() {
-                    let (a, b) = (&views[i], &views[j]);
-                    let w = a.weight + b.weight;
-                    if w > 0.0 {
-                        sum += a.corner.distance(b.corner) * w;
-                    }
-                }
-            }
-            let n = many.len() as f64;
-            params.kappa * sum / (n * (n - 1.0) / 2.0)
+    let views: Vec<CornerView> = covering
+        .iter()
+        .map(|&(id, facet)| CornerView::new(input, id, facet, w))
+        .collect();
+    let mut sum = 0.0;
+    for i in 0..views.len() {
+        for j in i + 1..views.len() {
+            sum += pair_term(&views[i], &views[j]);
         }
     }
+    params.vertex_energy_from(views.len(), sum, views.first())
 }

@@ -13,11 +13,13 @@
 //! other operator's cost depends only on coverage and vertex coverage the application did not touch.
 
 use super::candidates::{Candidates, DecompositionInput, FloodScratch, covering_set, vertex_cover};
-use super::energy::{EnergyParams, vertex_energy};
+use super::energy::{CornerView, EnergyParams, pair_term, vertex_energy};
 use crate::rng::mix;
 use rayon::prelude::*;
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
+use std::sync::atomic::{AtomicUsize, Ordering as AtomicOrdering};
+use std::sync::{Arc, OnceLock};
 
 /// Parameters of the decomposition.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -177,11 +179,64 @@ impl Ord for Entry {
     }
 }
 
-/// The covering set and vertex neighbourhood of a placed generator.
+/// The covering set C and vertex neighbourhood V₂ of a candidate.
 #[derive(Clone, Debug, Default)]
-struct PlacedSets {
+struct CandidateSets {
     facets: Vec<u32>,
     vertices: Vec<u32>,
+}
+
+/// Ids held by the candidate-set cache at most (4 bytes each): beyond it sets are recomputed on
+/// demand, so memory stays bounded on surfaces where Σ(|C| + |V₂|) is large.
+const CACHE_CAPACITY: usize = 1 << 25;
+
+/// Candidate sets computed once and reused by every later evaluation, up to [`CACHE_CAPACITY`].
+#[derive(Debug, Default)]
+struct SetCache {
+    sets: Vec<OnceLock<Arc<CandidateSets>>>,
+    held: AtomicUsize,
+}
+
+impl Clone for SetCache {
+    fn clone(&self) -> Self {
+        SetCache {
+            sets: self.sets.clone(),
+            held: AtomicUsize::new(self.held.load(AtomicOrdering::Relaxed)),
+        }
+    }
+}
+
+impl SetCache {
+    fn new(candidates: usize) -> Self {
+        SetCache {
+            sets: (0..candidates).map(|_| OnceLock::new()).collect(),
+            held: AtomicUsize::new(0),
+        }
+    }
+
+    /// C and V₂ of candidate `c` (generator facet `g`): the same lists whether cached or not.
+    fn get(
+        &self,
+        input: &DecompositionInput<'_>,
+        c: u32,
+        g: u32,
+        scratch: &mut FloodScratch,
+    ) -> Arc<CandidateSets> {
+        if let Some(sets) = self.sets[c as usize].get() {
+            return sets.clone();
+        }
+        let mut sets = CandidateSets::default();
+        covering_set(input, g, scratch, &mut sets.facets);
+        vertex_cover(input, g, &sets.facets, scratch, &mut sets.vertices);
+        let sets = Arc::new(sets);
+        let size = sets.facets.len() + sets.vertices.len();
+        if self.held.fetch_add(size, AtomicOrdering::Relaxed) + size <= CACHE_CAPACITY {
+            let _ = self.sets[c as usize].set(sets.clone());
+        } else {
+            self.held.fetch_sub(size, AtomicOrdering::Relaxed);
+        }
+        sets
+    }
 }
 
 /// Outcome of [`Greedy::step`].
@@ -203,9 +258,14 @@ pub struct Greedy {
     params: DecompositionParams,
     candidates: Candidates,
     placed: Vec<bool>,
-    sets: Vec<Option<PlacedSets>>,
+    /// C and V₂ of the placed generators.
+    sets: Vec<Option<Arc<CandidateSets>>>,
+    cache: SetCache,
     coverage: Vec<u32>,
-    vertex_cover: Vec<Vec<u32>>,
+    /// N_w with each generator's cached view of w.
+    vertex_cover: Vec<Vec<CornerView>>,
+    /// P(w) = Σ over unordered pairs of N_w of the pair term.
+    pair_sum: Vec<f64>,
     vertex_energy: Vec<f64>,
     coverage_energy: u64,
     conformity_energy: f64,
@@ -230,8 +290,10 @@ impl Greedy {
             params,
             placed: vec![false; nc],
             sets: vec![None; nc],
+            cache: SetCache::new(nc),
             coverage: vec![0; nf],
             vertex_cover: vec![Vec::new(); nv],
+            pair_sum: vec![0.0; nv],
             vertex_energy: vec![0.0; nv],
             coverage_energy: nf as u64,
             conformity_energy: 0.0,
@@ -343,15 +405,13 @@ impl Greedy {
         scratch: &mut FloodScratch,
     ) -> Cost {
         let (removed, added) = op.effect();
-        let mut add_facets = Vec::new();
-        let mut add_vertices = Vec::new();
-        if let Some(a) = added {
-            let g = self.candidates.list[a as usize].facet;
-            covering_set(input, g, scratch, &mut add_facets);
-            vertex_cover(input, g, &add_facets, scratch, &mut add_vertices);
-        }
-        let empty = PlacedSets::default();
-        let rem = removed.map_or(&empty, |r| self.sets[r as usize].as_ref().expect("placed"));
+        let empty = Arc::new(CandidateSets::default());
+        let add = added.map_or(empty.clone(), |a| {
+            self.cache
+                .get(input, a, self.candidates.list[a as usize].facet, scratch)
+        });
+        let (add_facets, add_vertices) = (&add.facets, &add.vertices);
+        let rem = removed.map_or(empty, |r| self.sets[r as usize].clone().expect("placed"));
 
         scratch.facets.clear();
         for &f in &rem.facets {
@@ -359,7 +419,7 @@ impl Greedy {
         }
         scratch.second.clear();
         let mut coverage = 0i64;
-        for &f in &add_facets {
+        for &f in add_facets {
             scratch.second.insert(f);
             if !scratch.facets.contains(f) {
                 coverage += 2 * self.coverage[f as usize] as i64 - 1;
@@ -376,29 +436,47 @@ impl Greedy {
             scratch.vertices.insert(w);
         }
         scratch.second_vertices.clear();
-        let mut conformity = 0.0;
-        let mut list = Vec::new();
-        let eval = |w: u32, list: &mut Vec<u32>| {
-            list.clear();
-            list.extend(
-                self.vertex_cover[w as usize]
+        let added_facet = added.map(|a| self.candidates.list[a as usize].facet);
+        let energy = &self.params.energy;
+        let eval = |w: u32| {
+            let list = &self.vertex_cover[w as usize];
+            let view = added
+                .zip(added_facet)
+                .map(|(a, f)| CornerView::new(input, a, f, w));
+            let kept = |h: &&CornerView| Some(h.generator) != removed;
+            let mut pair_sum = self.pair_sum[w as usize];
+            let mut n = list.len();
+            if let Some(rv) = removed.and_then(|r| list.iter().find(|v| v.generator == r)) {
+                pair_sum -= list
                     .iter()
-                    .copied()
-                    .filter(|&c| Some(c) != removed)
-                    .map(|c| self.candidates.list[c as usize].facet),
-            );
-            if let Some(a) = added {
-                list.push(self.candidates.list[a as usize].facet);
+                    .filter(kept)
+                    .map(|h| pair_term(rv, h))
+                    .sum::<f64>();
+                n -= 1;
             }
-            vertex_energy(input, &self.params.energy, w, list) - self.vertex_energy[w as usize]
+            if let Some(av) = &view {
+                pair_sum += list
+                    .iter()
+                    .filter(kept)
+                    .map(|h| pair_term(av, h))
+                    .sum::<f64>();
+                n += 1;
+            }
+            let lone = match n {
+                1 => view.or_else(|| list.iter().find(kept).copied()),
+                _ => None,
+            };
+            let pair_sum = if n >= 2 { pair_sum } else { 0.0 };
+            energy.vertex_energy_from(n, pair_sum, lone.as_ref()) - self.vertex_energy[w as usize]
         };
-        for &w in &add_vertices {
+        let mut conformity = 0.0;
+        for &w in add_vertices {
             scratch.second_vertices.insert(w);
-            conformity += eval(w, &mut list);
+            conformity += eval(w);
         }
         for &w in &rem.vertices {
             if !scratch.second_vertices.contains(w) {
-                conformity += eval(w, &mut list);
+                conformity += eval(w);
             }
         }
         Cost {
@@ -413,7 +491,7 @@ impl Greedy {
         let this = &*self;
         let costs: Vec<Option<f64>> = ops
             .par_iter()
-            .with_min_len(16)
+            .with_min_len(32)
             .map_init(
                 || FloodScratch::new(nf, nv),
                 |scratch, &op| {
@@ -470,7 +548,15 @@ impl Greedy {
                 *v -= 1;
             }
             for &w in &sets.vertices {
-                self.vertex_cover[w as usize].retain(|&c| c != r);
+                let list = &mut self.vertex_cover[w as usize];
+                let Some(at) = list.iter().position(|v| v.generator == r) else {
+                    continue;
+                };
+                let rv = list.swap_remove(at);
+                let drop: f64 = list.iter().map(|h| pair_term(&rv, h)).sum();
+                // Below two generators there are no pairs: reset exactly instead of drifting.
+                let sum = &mut self.pair_sum[w as usize];
+                *sum = if list.len() >= 2 { *sum - drop } else { 0.0 };
             }
             for &t in &std::mem::take(&mut self.targets[r as usize]) {
                 self.sources[t as usize].retain(|&s| s != r);
@@ -480,16 +566,17 @@ impl Greedy {
         }
         if let Some(a) = added {
             let g = self.candidates.list[a as usize].facet;
-            let mut sets = PlacedSets::default();
-            covering_set(input, g, scratch, &mut sets.facets);
-            vertex_cover(input, g, &sets.facets, scratch, &mut sets.vertices);
+            let sets = self.cache.get(input, a, g, scratch);
             for &f in &sets.facets {
                 let v = &mut self.coverage[f as usize];
                 self.coverage_energy = self.coverage_energy + 2 * *v as u64 - 1;
                 *v += 1;
             }
             for &w in &sets.vertices {
-                self.vertex_cover[w as usize].push(a);
+                let view = CornerView::new(input, a, g, w);
+                let list = &mut self.vertex_cover[w as usize];
+                self.pair_sum[w as usize] += list.iter().map(|h| pair_term(&view, h)).sum::<f64>();
+                list.push(view);
             }
             let targets = self.sample_targets(a, &sets.facets);
             for &t in &targets {
@@ -505,15 +592,13 @@ impl Greedy {
         change.facets.dedup();
         change.vertices.sort_unstable();
         change.vertices.dedup();
-        let mut list = Vec::new();
         for &w in &change.vertices {
-            list.clear();
-            list.extend(
-                self.vertex_cover[w as usize]
-                    .iter()
-                    .map(|&c| self.candidates.list[c as usize].facet),
+            let list = &self.vertex_cover[w as usize];
+            let e = self.params.energy.vertex_energy_from(
+                list.len(),
+                self.pair_sum[w as usize],
+                list.first(),
             );
-            let e = vertex_energy(input, &self.params.energy, w, &list);
             self.conformity_energy += e - self.vertex_energy[w as usize];
             self.vertex_energy[w as usize] = e;
         }
@@ -521,11 +606,27 @@ impl Greedy {
     }
 
     /// The operators whose cost the change can have altered.
-    fn dirty_operators(&mut self, change: &Change) -> Vec<Operator> {
+    fn dirty_operators(
+        &mut self,
+        input: &DecompositionInput<'_>,
+        change: &Change,
+    ) -> Vec<Operator> {
         let mut dirty = Vec::new();
+        let mut hits = Vec::new();
         for c in [change.removed, change.added].into_iter().flatten() {
-            self.candidates
-                .overlapping(&self.candidates.bounds[c as usize], &mut dirty);
+            // BVH hits on the V₂ boxes, then the prisms of both sides as separating axes.
+            let bounds = self.candidates.bounds[c as usize];
+            hits.clear();
+            self.candidates.overlapping(&bounds, &mut hits);
+            dirty.extend(hits.iter().copied().filter(|&o| {
+                o == c
+                    || (self.candidates.prism_meets(input, o, &bounds)
+                        && self.candidates.prism_meets(
+                            input,
+                            c,
+                            &self.candidates.bounds[o as usize],
+                        ))
+            }));
         }
         dirty.sort_unstable();
         dirty.dedup();
@@ -588,7 +689,7 @@ impl Greedy {
                 coverage_energy: self.coverage_energy,
                 conformity_energy: self.conformity_energy,
             });
-            let ops = self.dirty_operators(&change);
+            let ops = self.dirty_operators(input, &change);
             self.recost(input, &ops);
             outcome.changes.push(change);
             outcome.applied += 1;
@@ -655,7 +756,7 @@ pub fn energy_from_scratch(
     generators: &[u32],
 ) -> (u64, f64) {
     let mut coverage = vec![0u32; input.geometry.len()];
-    let mut cover: Vec<Vec<u32>> = vec![Vec::new(); input.positions.len()];
+    let mut cover: Vec<Vec<(u32, u32)>> = vec![Vec::new(); input.positions.len()];
     let mut scratch = FloodScratch::new(input.geometry.len(), input.positions.len());
     let (mut facets, mut vertices) = (Vec::new(), Vec::new());
     for &c in generators {
@@ -666,7 +767,7 @@ pub fn energy_from_scratch(
             coverage[f as usize] += 1;
         }
         for &w in &vertices {
-            cover[w as usize].push(g);
+            cover[w as usize].push((c, g));
         }
     }
     let ev = coverage.iter().map(|&v| (v as i64 - 1).pow(2) as u64).sum();

@@ -2,7 +2,7 @@
 
 use super::largest_rect::{OrientedRect, Segment2, largest_rect};
 use super::simplify::simplify_loop;
-use super::tolerance_region::{Region, Scratch, flood};
+use super::tolerance_region::{Hot, Region, Scratch, flood};
 use super::{FacetMetric, MetricParams};
 use crate::components::FacetGeometry;
 use crate::topology::{NO_FACET, Topology};
@@ -12,8 +12,9 @@ use std::collections::HashMap;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicU32, AtomicUsize, Ordering};
 
-/// What the metric stage reads: the mesh, per-facet geometry and the topology.
-#[derive(Clone, Copy, Debug)]
+/// What the metric stage reads: the mesh, per-facet geometry and the topology, plus compact copies
+/// of the per-facet data the floods read (built once here).
+#[derive(Clone, Debug)]
 pub struct MetricInput<'a> {
     /// Vertex positions.
     pub positions: &'a [DVec3],
@@ -26,6 +27,8 @@ pub struct MetricInput<'a> {
     /// 2ᵏ chosen so that |area · n| · 2ᵏ < 2⁶² for every facet: the fixed-point scale of the exact
     /// normal sums. Set by [`MetricInput::new`].
     pub fixed_point_scale: f64,
+    /// Compact normals, centroids and fixed-point normal terms for the hot loops.
+    pub(crate) hot: Hot,
 }
 
 impl<'a> MetricInput<'a> {
@@ -49,12 +52,14 @@ impl<'a> MetricInput<'a> {
         } else {
             0
         };
+        let fixed_point_scale = 2f64.powi(exponent);
         MetricInput {
             positions,
             triangles,
             geometry,
             topology,
-            fixed_point_scale: 2f64.powi(exponent),
+            fixed_point_scale,
+            hot: Hot::new(geometry, triangles, &topology.neighbors, fixed_point_scale),
         }
     }
 }
@@ -74,10 +79,11 @@ pub struct MetricStats {
 
 /// The metric of one facet, computed from scratch: the reference every shared path must equal.
 pub fn compute_facet_metric(input: &MetricInput<'_>, params: &MetricParams, f: u32) -> FacetMetric {
-    let mut scratch = Scratch::new(input.geometry.len());
-    let region = flood(input, params.cos_epsilon(), f, &mut scratch);
+    let mut scratch = Scratch::new(input.geometry.len(), input.positions.len());
+    let g = input.hot.rank[f as usize];
+    let region = flood(input, params.cos_epsilon(), g, &mut scratch);
     let mut shared = SharedSegments::new(&region, input);
-    metric_of_member(input, params, &region, &mut shared, f, &mut scratch).0
+    metric_of_member(input, params, &region, &mut shared, g, &mut scratch).0
 }
 
 /// The metrics of `facets` only (each from scratch, sharing floods among them where certified);
@@ -87,7 +93,7 @@ pub fn compute_metrics_of(
     params: &MetricParams,
     facets: &[u32],
 ) -> Vec<FacetMetric> {
-    let scratches = ScratchPool::new(input.geometry.len());
+    let scratches = ScratchPool::new(input);
     facets
         .par_chunks(CHUNK)
         .flat_map_iter(|chunk| {
@@ -95,9 +101,10 @@ pub fn compute_metrics_of(
             let metrics: Vec<FacetMetric> = chunk
                 .iter()
                 .map(|&f| {
-                    let region = flood(input, params.cos_epsilon(), f, &mut scratch);
+                    let g = input.hot.rank[f as usize];
+                    let region = flood(input, params.cos_epsilon(), g, &mut scratch);
                     let mut shared = SharedSegments::new(&region, input);
-                    metric_of_member(input, params, &region, &mut shared, f, &mut scratch).0
+                    metric_of_member(input, params, &region, &mut shared, g, &mut scratch).0
                 })
                 .collect();
             scratches.give_back(scratch);
@@ -117,7 +124,9 @@ pub fn compute_metrics(
     let n = input.geometry.len();
     assert_eq!(out.len(), n, "one metric slot per facet");
     let cos_eps = params.cos_epsilon();
-    // owner[g]: UNCLAIMED, g itself (it floods its own region) or the facet whose flood certified it.
+    // Facets are processed and claimed by rank (`Hot`, for locality); `by_rank` is scattered to
+    // `out` at the end. owner[g]: UNCLAIMED, g itself (it floods its own region) or the facet whose
+    // flood certified it, all ranks.
     const UNCLAIMED: u32 = NO_FACET;
     let owner: Vec<AtomicU32> = (0..n).map(|_| AtomicU32::new(UNCLAIMED)).collect();
     let done = AtomicUsize::new(0);
@@ -133,8 +142,9 @@ pub fn compute_metrics(
 
     // Phase A: every facet not yet certified by someone else floods its own region and computes its
     // own metric; the region's certified members are claimed for phase B.
-    let scratches = ScratchPool::new(n);
-    let shared_regions: Vec<(u32, Region)> = out
+    let scratches = ScratchPool::new(input);
+    let mut by_rank = vec![FacetMetric::default(); n];
+    let shared_regions: Vec<(u32, Region)> = by_rank
         .par_chunks_mut(CHUNK)
         .enumerate()
         .flat_map_iter(|(chunk_index, chunk)| {
@@ -157,11 +167,18 @@ pub fn compute_metrics(
                 *slot = metric;
                 fallbacks.fetch_add(fell_back as usize, Ordering::Relaxed);
                 tick(1);
-                let nf = input.geometry[f as usize].normal;
+                let normals = &input.hot.normals;
+                let nf = normals[f as usize];
                 let mut claimed = 0usize;
-                for &g in &region.members {
+                // Without a certificate (certified_cos = 2 > any dot product) nobody is claimed.
+                let members: &[u32] = if region.certified_cos > 1.0 {
+                    &[]
+                } else {
+                    &region.members
+                };
+                for &g in members {
                     if g != f
-                        && input.geometry[g as usize].normal.dot(nf) > region.certified_cos
+                        && normals[g as usize].dot(nf) > region.certified_cos
                         && owner[g as usize]
                             .compare_exchange(UNCLAIMED, f, Ordering::AcqRel, Ordering::Acquire)
                             .is_ok()
@@ -201,11 +218,14 @@ pub fn compute_metrics(
                 r
             })
             .collect();
-        // Covering sets and corners, cached per identical rectangle within the same component.
-        let mut cache: HashMap<[u64; 6], Vec<(Vec<u32>, [u32; 4])>> = HashMap::new();
+        // Covering sets and corners, cached per identical 3-D metric within the same component:
+        // C(g) is the component of g in a set fixed by (B, Γ, u, v), so g ∈ C(g') with the same
+        // metric bits gives C(g) = C(g') and the same corners. (Keying by the 2-D rectangle alone
+        // is not exact: Γ is rebuilt from each member's own centroid, so its bits can differ.)
+        let mut cache: HashMap<[u64; 9], Vec<CachedCorners>> = HashMap::new();
         for (&g, &(rect, fell_back)) in members.iter().zip(&rects) {
             let metric = metric_from_rect(input, region, g, &rect);
-            let key = rect_key(&rect);
+            let key = metric_key(&metric);
             let entries = cache.entry(key).or_default();
             let corners = match entries
                 .iter()
@@ -213,7 +233,8 @@ pub fn compute_metrics(
             {
                 Some((_, corners)) => *corners,
                 None => {
-                    let (set, corners) = covering_set_corners(input, &metric, g, &mut scratch);
+                    let (set, corners) =
+                        covering_set_corners(input, &metric, g, &mut scratch, true);
                     entries.push((set, corners));
                     corners
                 }
@@ -224,8 +245,11 @@ pub fn compute_metrics(
     }
     let shared_facets = computed.len();
     for (g, metric, fell_back) in computed {
-        out[g as usize] = metric;
+        by_rank[g as usize] = metric;
         fallbacks.fetch_add(fell_back as usize, Ordering::Relaxed);
+    }
+    for (&f, metric) in input.hot.perm.iter().zip(by_rank) {
+        out[f as usize] = metric;
     }
     MetricStats {
         floods: floods.into_inner(),
@@ -242,20 +266,22 @@ const CHUNK: usize = 256;
 /// concurrently running work item is ever allocated.
 struct ScratchPool {
     facets: usize,
+    vertices: usize,
     free: Mutex<Vec<Scratch>>,
 }
 
 impl ScratchPool {
-    fn new(facets: usize) -> Self {
+    fn new(input: &MetricInput<'_>) -> Self {
         ScratchPool {
-            facets,
+            facets: input.geometry.len(),
+            vertices: input.positions.len(),
             free: Mutex::new(Vec::new()),
         }
     }
 
     fn take(&self) -> Scratch {
         let reused = self.free.lock().map(|mut v| v.pop()).unwrap_or(None);
-        reused.unwrap_or_else(|| Scratch::new(self.facets))
+        reused.unwrap_or_else(|| Scratch::new(self.facets, self.vertices))
     }
 
     fn give_back(&self, scratch: Scratch) {
@@ -265,16 +291,14 @@ impl ScratchPool {
     }
 }
 
-/// Exact bit pattern of a rectangle, for grouping members with identical rectangles.
-fn rect_key(r: &OrientedRect) -> [u64; 6] {
-    [
-        r.center.x.to_bits(),
-        r.center.y.to_bits(),
-        r.axis.x.to_bits(),
-        r.axis.y.to_bits(),
-        r.half.x.to_bits(),
-        r.half.y.to_bits(),
-    ]
+/// A covering set (sorted ranks) and its corner vertices.
+type CachedCorners = (Vec<u32>, [u32; 4]);
+
+/// Exact bit pattern of a metric's Γ, u and v (n̄ is the region's), for grouping members with
+/// identical metrics.
+fn metric_key(m: &FacetMetric) -> [u64; 9] {
+    let [a, b, c] = [m.center, m.u, m.v].map(|x| x.to_array().map(f64::to_bits));
+    [a[0], a[1], a[2], b[0], b[1], b[2], c[0], c[1], c[2]]
 }
 
 /// The obstacle segments of a region: its boundary loops simplified once with the canonical query
@@ -301,7 +325,7 @@ impl SharedSegments {
         } else {
             0.0
         };
-        let smallest = *region.members.iter().min().expect("non-empty region");
+        let smallest = region.smallest;
         SharedSegments {
             loops: region.loops.clone(),
             tolerance,
@@ -365,7 +389,7 @@ fn rectangle_of_member(
     shared: &SharedSegments,
     g: u32,
 ) -> (OrientedRect, bool) {
-    let q = region.project(input.geometry[g as usize].centroid);
+    let q = region.project(input.hot.centroids[g as usize]);
     let simplified = shared
         .simplified
         .as_deref()
@@ -385,13 +409,13 @@ fn rectangle_of_member(
     }
     // The region search failed (q on an obstacle of an overlapping sheet, say): the facet's own
     // projected triangle always contains its centroid.
-    let t = input.triangles[g as usize].map(|v| region.project(input.positions[v as usize]));
+    let t = input.hot.triangles[g as usize].map(|v| region.project(input.positions[v as usize]));
     let own = [t.to_vec()];
     let rect = largest_rect(&segments_of(&own), q, &params.search).unwrap_or(OrientedRect {
         center: q,
         axis: DVec2::X,
         half: DVec2::splat(
-            1e-9 * input.geometry[g as usize]
+            1e-9 * input.geometry[input.hot.perm[g as usize] as usize]
                 .area
                 .sqrt()
                 .max(f64::MIN_POSITIVE),
@@ -407,7 +431,7 @@ fn metric_from_rect(
     g: u32,
     rect: &OrientedRect,
 ) -> FacetMetric {
-    let c = input.geometry[g as usize].centroid;
+    let c = input.hot.centroids[g as usize];
     let q = region.project(c);
     let to3 = |d: DVec2| region.e1 * d.x + region.e2 * d.y;
     let center = c + to3(rect.center - q);
@@ -438,19 +462,37 @@ fn metric_of_member(
     shared.simplified();
     let (rect, fell_back) = rectangle_of_member(input, params, region, shared, g);
     let metric = metric_from_rect(input, region, g, &rect);
-    let (_, corners) = covering_set_corners(input, &metric, g, scratch);
+    let (_, corners) = covering_set_corners(input, &metric, g, scratch, false);
     (FacetMetric { corners, ..metric }, fell_back)
 }
 
 /// The covering set C(g) — the component of g in {h ∈ B(g) : d∞(c(h), Γ) ≤ 1}, with B(g) marked in
-/// `scratch` — as sorted facet ids, and the metric corner vertices: for each corner point Γ ± u ± v the
-/// vertex of C(g)'s facets nearest in d∞, ties broken by Euclidean distance, then smaller id.
+/// `scratch` — and the metric corner vertices: for each corner point Γ ± u ± v the vertex of C(g)'s
+/// facets nearest in d∞, ties broken by Euclidean distance, then smaller id. With `keep_set`, C(g) is
+/// also returned as sorted facet ids.
+///
+/// The corners are found during the flood: each vertex of a member facet is examined once (vertex
+/// stamps), which is exact because "nearest" is the minimum of a total order on
+/// (d∞, distance², id), independent of the order and multiplicity of the candidates. The d∞ tests
+/// use the same expressions as [`FacetMetric::linf`] and [`FacetMetric::linf_between`].
 fn covering_set_corners(
     input: &MetricInput<'_>,
     metric: &FacetMetric,
     g: u32,
     scratch: &mut Scratch,
+    keep_set: bool,
 ) -> (Vec<u32>, [u32; 4]) {
+    let centroids = &input.hot.centroids[..];
+    let neighbors = &input.hot.neighbors[..];
+    let (uu, vv) = (metric.u.length_squared(), metric.v.length_squared());
+    let (center, u, v) = (metric.center, metric.u, metric.v);
+    // d∞(p, Γ) ≤ 1, as `FacetMetric::linf`.
+    let covered = |p: DVec3| {
+        let d = p - center;
+        (d.dot(u) / uu).abs().max((d.dot(v) / vv).abs()) <= 1.0
+    };
+    let targets = metric.corner_points();
+    let mut best = [(f64::INFINITY, f64::INFINITY, u32::MAX); 4];
     scratch.next_inner_epoch();
     let epoch = scratch.inner_epoch;
     let mut set = Vec::new();
@@ -458,30 +500,35 @@ fn covering_set_corners(
     scratch.inner_stack.push(g);
     scratch.inner_stamp[g as usize] = epoch;
     while let Some(h) = scratch.inner_stack.pop() {
-        set.push(h);
-        for &k in &input.topology.neighbors[h as usize] {
+        if keep_set {
+            set.push(h);
+        }
+        for vertex in input.hot.triangles[h as usize] {
+            if scratch.vertex_stamp[vertex as usize] == epoch {
+                continue;
+            }
+            scratch.vertex_stamp[vertex as usize] = epoch;
+            let p = input.positions[vertex as usize];
+            for (k, t) in targets.iter().enumerate() {
+                // d∞(t, p), as `FacetMetric::linf_between`.
+                let d = p - *t;
+                let linf = (d.dot(u).abs() / uu).max(d.dot(v).abs() / vv);
+                let cand = (linf, t.distance_squared(p), vertex);
+                if cand < best[k] {
+                    best[k] = cand;
+                }
+            }
+        }
+        for &k in &neighbors[h as usize] {
             if k == NO_FACET || scratch.inner_stamp[k as usize] == epoch || !scratch.in_region(k) {
                 continue;
             }
-            if metric.linf(input.geometry[k as usize].centroid) <= 1.0 {
+            if covered(centroids[k as usize]) {
                 scratch.inner_stamp[k as usize] = epoch;
                 scratch.inner_stack.push(k);
             }
         }
     }
     set.sort_unstable();
-    let targets = metric.corner_points();
-    let mut best = [(f64::INFINITY, f64::INFINITY, u32::MAX); 4];
-    for &h in &set {
-        for v in input.triangles[h as usize] {
-            let p = input.positions[v as usize];
-            for (k, t) in targets.iter().enumerate() {
-                let cand = (metric.linf_between(*t, p), t.distance_squared(p), v);
-                if cand < best[k] {
-                    best[k] = cand;
-                }
-            }
-        }
-    }
     (set, best.map(|b| b.2))
 }

@@ -14,27 +14,142 @@ use glam::{DVec2, DVec3};
 /// triangle inequality the lemma rests on.
 const CERTIFICATE_MARGIN: f64 = 1e-9;
 
-/// Per-thread scratch: epoch-stamped membership so that floods never clear arrays.
+/// Compact per-facet arrays read by the hot loops, built once in [`MetricInput::new`], in an
+/// internal *locality order*: facets sorted by the Morton code of their centroid, so that a flood
+/// (a connected surface patch) touches nearby memory. The intake ids are often far from spatially
+/// coherent (on `amo.off` adjacent facets differ by ~50K ids on average), which made every flood
+/// step a cache miss.
+///
+/// Internal ids ("ranks") are used for all floods and stamps; every quantity that depends on ids
+/// is computed from the intake ids (`perm`): the canonical origin (smallest intake id), the
+/// boundary edge keys (3·intake id + corner) and the output slots. Everything else depends on sets
+/// only, so results are bit-identical to a computation in intake order. The arrays are exact
+/// copies (or the exact fixed-point terms) of the geometry.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Hot {
+    /// `perm[r]`: the intake id of rank r.
+    pub(crate) perm: Vec<u32>,
+    /// `rank[f]`: the rank of intake id f.
+    pub(crate) rank: Vec<u32>,
+    /// n_f by rank.
+    pub(crate) normals: Vec<DVec3>,
+    /// c(f) by rank.
+    pub(crate) centroids: Vec<DVec3>,
+    /// The fixed-point terms |f| n_f · 2ᵏ truncated toward zero (as the i128 conversion would), by
+    /// rank. The scale makes |term| ≤ 2⁶², so each fits an i64; the sums are accumulated in i128.
+    pub(crate) weights: Vec<[i64; 3]>,
+    /// Edge neighbours by rank, as ranks (same corner order as the topology; `NO_FACET` kept).
+    pub(crate) neighbors: Vec<[u32; 3]>,
+    /// Corner vertices (intake vertex ids) by rank.
+    pub(crate) triangles: Vec<[u32; 3]>,
+}
+
+impl Hot {
+    pub(crate) fn new(
+        geometry: &[crate::components::FacetGeometry],
+        triangles: &[[u32; 3]],
+        neighbors: &[[u32; 3]],
+        scale: f64,
+    ) -> Self {
+        let (lo, hi) = geometry.iter().fold(
+            (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+            |(lo, hi), g| (lo.min(g.centroid), hi.max(g.centroid)),
+        );
+        let extent = (hi - lo).max_element();
+        let cell = if extent > 0.0 && extent.is_finite() {
+            f64::from((1u32 << 21) - 1) / extent
+        } else {
+            0.0
+        };
+        let morton = |p: DVec3| {
+            let q = ((p - lo) * cell).to_array().map(|x| {
+                if x.is_finite() {
+                    x.clamp(0.0, f64::from((1u32 << 21) - 1)) as u64
+                } else {
+                    0
+                }
+            });
+            spread(q[0]) | (spread(q[1]) << 1) | (spread(q[2]) << 2)
+        };
+        let mut keyed: Vec<(u64, u32)> = geometry
+            .iter()
+            .enumerate()
+            .map(|(f, g)| (morton(g.centroid), f as u32))
+            .collect();
+        keyed.sort_unstable();
+        let perm: Vec<u32> = keyed.into_iter().map(|(_, f)| f).collect();
+        let mut rank = vec![0u32; perm.len()];
+        for (r, &f) in perm.iter().enumerate() {
+            rank[f as usize] = r as u32;
+        }
+        let by_rank = |f: &u32| &geometry[*f as usize];
+        Hot {
+            normals: perm.iter().map(|f| by_rank(f).normal).collect(),
+            centroids: perm.iter().map(|f| by_rank(f).centroid).collect(),
+            weights: perm
+                .iter()
+                .map(|f| {
+                    let g = by_rank(f);
+                    (g.normal * g.area).to_array().map(|x| (x * scale) as i64)
+                })
+                .collect(),
+            neighbors: perm
+                .iter()
+                .map(|&f| {
+                    neighbors[f as usize].map(|k| {
+                        if k == NO_FACET {
+                            NO_FACET
+                        } else {
+                            rank[k as usize]
+                        }
+                    })
+                })
+                .collect(),
+            triangles: perm.iter().map(|&f| triangles[f as usize]).collect(),
+            rank,
+            perm,
+        }
+    }
+}
+
+/// Spreads the low 21 bits of `x` to every third bit (for 3-D Morton codes).
+fn spread(x: u64) -> u64 {
+    let mut x = x & 0x1f_ffff;
+    x = (x | (x << 32)) & 0x1f_0000_0000_ffff;
+    x = (x | (x << 16)) & 0x1f_0000_ff00_00ff;
+    x = (x | (x << 8)) & 0x100f_00f0_0f00_f00f;
+    x = (x | (x << 4)) & 0x10c3_0c30_c30c_30c3;
+    (x | (x << 2)) & 0x1249_2492_4924_9249
+}
+
+/// Per-thread scratch: epoch-stamped membership so that floods never clear arrays, and buffers
+/// reused from flood to flood.
 #[derive(Debug)]
 pub(crate) struct Scratch {
     stamp: Vec<u32>,
     epoch: u32,
     stack: Vec<u32>,
+    /// Boundary edges (key = 3·facet + corner, from, to) of the last flood.
+    edges: Vec<(u32, u32, u32)>,
     /// A second stamp array for floods nested inside a region (the covering set).
     pub(crate) inner_stamp: Vec<u32>,
     pub(crate) inner_epoch: u32,
     pub(crate) inner_stack: Vec<u32>,
+    /// Per-vertex stamps: each vertex of a covering set is examined once per corner search.
+    pub(crate) vertex_stamp: Vec<u32>,
 }
 
 impl Scratch {
-    pub(crate) fn new(facets: usize) -> Self {
+    pub(crate) fn new(facets: usize, vertices: usize) -> Self {
         Scratch {
             stamp: vec![0; facets],
             epoch: 0,
             stack: Vec::new(),
+            edges: Vec::new(),
             inner_stamp: vec![0; facets],
             inner_epoch: 0,
             inner_stack: Vec::new(),
+            vertex_stamp: vec![0; vertices],
         }
     }
 
@@ -46,10 +161,12 @@ impl Scratch {
         }
     }
 
+    /// Advances the covering-set epoch (shared by the facet and the vertex stamps).
     pub(crate) fn next_inner_epoch(&mut self) {
         self.inner_epoch = self.inner_epoch.wrapping_add(1);
         if self.inner_epoch == 0 {
             self.inner_stamp.fill(0);
+            self.vertex_stamp.fill(0);
             self.inner_epoch = 1;
         }
     }
@@ -71,15 +188,17 @@ impl Scratch {
 /// A tolerance region and the data every member shares.
 #[derive(Clone, Debug)]
 pub(crate) struct Region {
-    /// The members of B(f) (flood order; only ever used as a set).
+    /// The members of B(f) as ranks ([`Hot`]; flood order; only ever used as a set).
     pub(crate) members: Vec<u32>,
     /// n̄: normalised area-weighted normal sum, summed exactly (order-free).
     pub(crate) normal: DVec3,
     /// Orthonormal frame of the projection plane, a function of n̄ only.
     pub(crate) e1: DVec3,
     pub(crate) e2: DVec3,
-    /// Canonical projection origin: the centroid of the smallest member id.
+    /// Canonical projection origin: the centroid of the smallest member (intake) id.
     pub(crate) origin: DVec3,
+    /// The smallest member's intake id.
+    pub(crate) smallest: u32,
     /// Projected boundary loops, each oriented with the region on its left, canonically ordered.
     pub(crate) loops: Vec<Vec<DVec2>>,
     /// Cosine bounds of the reuse certificate: members g with n_g · n_f > `certified_cos` share B.
@@ -94,40 +213,61 @@ impl Region {
     }
 }
 
-/// Floods B(f) into `scratch` and summarises it.
+/// Floods B(f) into `scratch` and summarises it, in one pass over the members: membership, the
+/// certificate bounds (§1.2), the exact fixed-point normal sum, the smallest member id and the
+/// boundary edges (an edge of a member is on the boundary iff its other side is missing or was
+/// rejected by the predicate: accepted neighbours are stamped before they are expanded, and the
+/// predicate depends on the neighbour only, so a rejected facet is never a member).
 pub(crate) fn flood(
     input: &MetricInput<'_>,
     cos_eps: f64,
     f: u32,
     scratch: &mut Scratch,
 ) -> Region {
-    let geometry = input.geometry;
-    let neighbors = &input.topology.neighbors;
-    let nf = geometry[f as usize].normal;
+    let hot = &input.hot;
+    let normals = &hot.normals[..];
+    let neighbors = &hot.neighbors[..];
+    let tris = &hot.triangles[..];
+    let perm = &hot.perm[..];
+    let nf = normals[f as usize];
     scratch.next_epoch();
     let epoch = scratch.epoch;
     let mut members = Vec::new();
-    let mut min_dot_in = 1.0f64;
+    let mut min_dot_in = 1.0f64.min(nf.dot(nf));
     let mut max_dot_out = -1.0f64;
     let mut any_out = false;
+    let mut acc = [0i128; 3];
+    let mut smallest = perm[f as usize];
+    scratch.edges.clear();
     scratch.stamp[f as usize] = epoch;
     scratch.stack.clear();
     scratch.stack.push(f);
     while let Some(h) = scratch.stack.pop() {
         members.push(h);
-        min_dot_in = min_dot_in.min(geometry[h as usize].normal.dot(nf));
-        for &k in &neighbors[h as usize] {
-            if k == NO_FACET || scratch.stamp[k as usize] == epoch {
-                continue;
-            }
-            let d = geometry[k as usize].normal.dot(nf);
-            if d >= cos_eps {
-                scratch.stamp[k as usize] = epoch;
-                scratch.stack.push(k);
-            } else {
+        smallest = smallest.min(perm[h as usize]);
+        let w = hot.weights[h as usize];
+        for (a, x) in acc.iter_mut().zip(w) {
+            *a += i128::from(x);
+        }
+        for (i, &k) in neighbors[h as usize].iter().enumerate() {
+            if k != NO_FACET {
+                if scratch.stamp[k as usize] == epoch {
+                    continue;
+                }
+                let d = normals[k as usize].dot(nf);
+                if d >= cos_eps {
+                    scratch.stamp[k as usize] = epoch;
+                    scratch.stack.push(k);
+                    min_dot_in = min_dot_in.min(d);
+                    continue;
+                }
                 any_out = true;
                 max_dot_out = max_dot_out.max(d);
             }
+            let t = tris[h as usize];
+            scratch
+                .edges
+                .push((3 * perm[h as usize] + i as u32, t[i], t[(i + 1) % 3]));
         }
     }
     // Rejected facets were never stamped, so `in_region` is exactly membership of B(f).
@@ -142,38 +282,25 @@ pub(crate) fn flood(
     let delta = (eps - m_in).min(m_out - eps) - CERTIFICATE_MARGIN;
     let certified_cos = if delta > 0.0 { delta.cos() } else { 2.0 };
 
-    let normal = exact_area_weighted_normal(input, &members, nf);
+    // n̄ = normalize(Σ_{h ∈ B} |h| n_h), summed exactly in 2⁻ᵏ fixed point, hence independent of
+    // the members' order; n_f if the sum vanishes.
+    let sum = DVec3::new(acc[0] as f64, acc[1] as f64, acc[2] as f64);
+    let n = sum.normalize_or_zero();
+    let normal = if n == DVec3::ZERO { nf } else { n };
     let (e1, e2) = orthonormal_frame(normal);
-    let smallest = *members.iter().min().expect("f is a member");
-    let origin = geometry[smallest as usize].centroid;
+    let origin = input.geometry[smallest as usize].centroid;
     let mut region = Region {
         members,
         normal,
         e1,
         e2,
         origin,
+        smallest,
         loops: Vec::new(),
         certified_cos,
     };
-    region.loops = boundary_loops(input, &region, scratch);
+    region.loops = boundary_loops(input, &region, &mut scratch.edges);
     region
-}
-
-/// n̄ = normalize(Σ_{h ∈ B} |h| n_h), summed in 2⁻ᵏ fixed point in i128 so that the sum is exact and
-/// therefore independent of the members' order. Falls back to `fallback` if the sum vanishes.
-fn exact_area_weighted_normal(input: &MetricInput<'_>, members: &[u32], fallback: DVec3) -> DVec3 {
-    let scale = input.fixed_point_scale;
-    let mut acc = [0i128; 3];
-    for &h in members {
-        let g = &input.geometry[h as usize];
-        let w = g.normal * g.area;
-        for (a, x) in acc.iter_mut().zip(w.to_array()) {
-            *a += (x * scale) as i128;
-        }
-    }
-    let sum = DVec3::new(acc[0] as f64, acc[1] as f64, acc[2] as f64);
-    let n = sum.normalize_or_zero();
-    if n == DVec3::ZERO { fallback } else { n }
 }
 
 /// A right-handed orthonormal basis (e1, e2) of the plane ⟂ n, a continuous function of n except at
@@ -190,21 +317,12 @@ pub(crate) fn orthonormal_frame(n: DVec3) -> (DVec3, DVec3) {
 /// The boundary edges of B (edges whose other side is outside B or missing), chained into closed loops
 /// and projected. Canonical: edges are keyed by (facet, corner); each loop starts at its smallest key,
 /// loops are sorted by it, and at pinch vertices the continuation with the smallest key is taken. The
-/// result depends on B as a set only.
-fn boundary_loops(input: &MetricInput<'_>, region: &Region, scratch: &Scratch) -> Vec<Vec<DVec2>> {
-    let tris = input.triangles;
-    let neighbors = &input.topology.neighbors;
-    // (key, from, to) with key = 3·facet + corner.
-    let mut edges: Vec<(u32, u32, u32)> = Vec::new();
-    for &h in &region.members {
-        for i in 0..3 {
-            let k = neighbors[h as usize][i];
-            if k == NO_FACET || !scratch.in_region(k) {
-                let t = tris[h as usize];
-                edges.push((3 * h + i as u32, t[i], t[(i + 1) % 3]));
-            }
-        }
-    }
+/// result depends on B as a set only. `edges` are the boundary edges (key, from, to) in any order.
+fn boundary_loops(
+    input: &MetricInput<'_>,
+    region: &Region,
+    edges: &mut [(u32, u32, u32)],
+) -> Vec<Vec<DVec2>> {
     edges.sort_unstable_by_key(|e| e.0);
     // Outgoing edges per start vertex, in key order (edges are sorted by key).
     let mut by_from: Vec<(u32, usize)> = edges.iter().enumerate().map(|(i, e)| (e.1, i)).collect();
