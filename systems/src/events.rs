@@ -8,6 +8,8 @@ use crossbeam::channel::Sender;
 pub enum Phase {
     /// Computing the per-facet metric.
     Metric,
+    /// Placing generators.
+    Decomposition,
 }
 
 impl Phase {
@@ -15,6 +17,7 @@ impl Phase {
     pub fn name(self) -> &'static str {
         match self {
             Phase::Metric => "metric",
+            Phase::Decomposition => "decomposition",
         }
     }
 }

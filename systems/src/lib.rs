@@ -10,6 +10,7 @@
 //! sizes; results are identical whatever its size. The engine never prints: progress and phase
 //! changes go to an optional crossbeam channel ([`EventSink`]).
 
+pub mod decomposition;
 pub mod events;
 pub mod messages;
 pub mod metric;
@@ -17,9 +18,10 @@ pub mod params;
 pub mod session;
 pub mod world;
 
+pub use decomposition::{DecompositionBudget, DecompositionState, Generator};
 pub use events::{EngineEvent, EventSink, Phase};
-pub use messages::{MetricsChanged, SurfaceChanged};
-pub use params::{EnginePool, Params};
+pub use messages::{GeneratorsChanged, MetricsChanged, SurfaceChanged};
+pub use params::{EnginePool, Params, Stage};
 pub use session::{Session, SessionError};
 pub use world::{Surface, load_surface};
 
@@ -33,6 +35,8 @@ pub enum RemeshSet {
     Messages,
     /// Per-facet anisotropic rectangular metric (paper §3).
     Metric,
+    /// Greedy generator placement (paper §4).
+    Decomposition,
 }
 
 /// Prepares a World (the host's or ours) for the engine: parameters, thread pool, event sink and
@@ -46,11 +50,22 @@ pub fn init_world(world: &mut World, params: Params) {
     world.init_resource::<metric::MetricReport>();
     MessageRegistry::register_message::<SurfaceChanged>(world);
     MessageRegistry::register_message::<MetricsChanged>(world);
+    MessageRegistry::register_message::<GeneratorsChanged>(world);
+    world.init_resource::<DecompositionBudget>();
+    world.init_resource::<DecompositionState>();
 }
 
 /// Adds the engine's systems, in their sets, to a schedule (the host's or ours).
 pub fn add_systems(schedule: &mut Schedule) {
-    schedule.configure_sets((RemeshSet::Messages, RemeshSet::Metric).chain());
+    schedule.configure_sets(
+        (
+            RemeshSet::Messages,
+            RemeshSet::Metric,
+            RemeshSet::Decomposition,
+        )
+            .chain(),
+    );
     schedule.add_systems(message_update_system.in_set(RemeshSet::Messages));
     schedule.add_systems(metric::metric_system.in_set(RemeshSet::Metric));
+    schedule.add_systems(decomposition::decomposition_system.in_set(RemeshSet::Decomposition));
 }

@@ -12,3 +12,12 @@ pub struct MetricsChanged {
     /// Facet ids whose metric changed, or `None` for all.
     pub facets: Option<Vec<u32>>,
 }
+
+/// Generators were placed or removed (candidate indices of the decomposition).
+#[derive(Clone, Debug, Default, PartialEq, Eq, Message)]
+pub struct GeneratorsChanged {
+    /// Candidates placed.
+    pub added: Vec<u32>,
+    /// Candidates removed.
+    pub removed: Vec<u32>,
+}

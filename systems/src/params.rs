@@ -1,6 +1,7 @@
 //! Engine parameters and the thread pool.
 
 use bevy_ecs::resource::Resource;
+use rectmesh::decomposition::DecompositionParams;
 use rectmesh::metric::MetricParams;
 use rectmesh::smoothing::SmoothingParams;
 use std::sync::Arc;
@@ -15,6 +16,20 @@ pub struct Params {
     pub smoothing: Option<SmoothingParams>,
     /// Worker threads of the engine's own pool; `None` uses all available cores.
     pub threads: Option<usize>,
+    /// α, κ, the isolation rule, the relocation fraction and seed.
+    pub decomposition: DecompositionParams,
+    /// The last stage to run.
+    pub until: Stage,
+}
+
+/// The stages of the pipeline, in order.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Stage {
+    /// The per-facet metric (paper §3).
+    Metric,
+    /// Greedy generator placement (paper §4).
+    #[default]
+    Decomposition,
 }
 
 /// The rayon pool every parallel kernel of the engine runs on. A host inserts its own before

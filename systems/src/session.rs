@@ -6,7 +6,8 @@ use rectmesh::TriMesh;
 use rectmesh::components::FacetId;
 use rectmesh::metric::{FacetMetric, InvalidEpsilon};
 
-use crate::params::Params;
+use crate::decomposition::DecompositionState;
+use crate::params::{Params, Stage};
 use crate::world::{Surface, assert_dense, load_surface};
 use crate::{add_systems, init_world};
 
@@ -54,9 +55,28 @@ impl Session {
         Ok(Session { world, schedule })
     }
 
-    /// Runs the engine until every stage is up to date.
-    pub fn run(&mut self) {
+    /// One schedule run: every stage catches up on its messages, and the decomposition applies up to
+    /// its [`crate::DecompositionBudget`] of operators. Returns whether every requested stage is up
+    /// to date.
+    pub fn step(&mut self) -> bool {
         self.schedule.run(&mut self.world);
+        self.is_done()
+    }
+
+    /// Whether every requested stage is up to date.
+    pub fn is_done(&self) -> bool {
+        self.world.resource::<Params>().until < Stage::Decomposition
+            || self.world.resource::<DecompositionState>().converged()
+    }
+
+    /// Runs the engine until every requested stage is up to date.
+    pub fn run(&mut self) {
+        while !self.step() {}
+    }
+
+    /// The decomposition state (greedy optimisation and generator entities).
+    pub fn decomposition(&self) -> &DecompositionState {
+        self.world.resource::<DecompositionState>()
     }
 
     /// The World, for reading components and resources.

@@ -14,7 +14,8 @@ use std::process::ExitCode;
 const EXAMPLES: &str = "\
 Examples:
   rectmesh                                   remesh the built-in CAD-like part into ./rectmesh-out/
-  rectmesh remesh part.obj --until metric --report report.json --metric-csv metric.csv
+    rectmesh remesh part.obj --until metric --report report.json --metric-csv metric.csv
+  rectmesh remesh part.obj --until decomposition --alpha 0.5 --energy-csv energy.csv
   rectmesh remesh scan.ply --until metric --epsilon 10 --smooth-normals --threads 2
   rectmesh shape torus --resolution 48 -o torus.off
   rectmesh shape box --jitter 0.3 -o box.obj";
@@ -48,6 +49,8 @@ enum Command {
 enum Until {
     /// The per-facet anisotropic rectangular metric (paper §3).
     Metric,
+    /// Greedy generator placement (paper §4).
+    Decomposition,
 }
 
 #[derive(Debug, clap::Args)]
@@ -80,6 +83,18 @@ struct RemeshArgs {
     /// Write the per-facet metric as CSV here.
     #[arg(long, value_name = "FILE.csv")]
     metric_csv: Option<PathBuf>,
+    /// α, the weight of conformity against coverage in the decomposition energy.
+    #[arg(long, default_value_t = 0.5, value_name = "A")]
+    alpha: f64,
+    /// Seed of the relocation samples.
+    #[arg(long, default_value_t = 1, value_name = "S")]
+    seed: u64,
+    /// Fraction of the candidates covered by a generator tried as its relocation targets, in [0, 1].
+    #[arg(long, default_value_t = 0.2, value_name = "F")]
+    relocate_fraction: f64,
+    /// Write the energy log (one row per applied operator) as CSV here.
+    #[arg(long, value_name = "FILE.csv")]
+    energy_csv: Option<PathBuf>,
     /// Print the JSON report on standard output instead of the human summary.
     #[arg(long)]
     json: bool,

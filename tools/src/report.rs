@@ -12,6 +12,50 @@ pub struct Report {
     pub params: ParamsReport,
     pub timings_s: Timings,
     pub metric: MetricSummary,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub decomposition: Option<DecompositionSummary>,
+}
+
+/// The `decomposition` object of the report.
+#[derive(Debug, Serialize)]
+pub struct DecompositionSummary {
+    pub generators: usize,
+    pub candidates: usize,
+    /// E_v = Σ_f (v(f) − 1)².
+    pub coverage_energy: u64,
+    /// E_f, not multiplied by α.
+    pub conformity_energy: f64,
+    /// E = E_v + α·E_f.
+    pub energy: f64,
+    /// Facets covered by no generator.
+    pub orphan_facets: usize,
+    /// Facets covered by two generators or more.
+    pub overlap_facets: usize,
+    pub operators: rectmesh::decomposition::OperatorCounts,
+    /// Operators re-costed after applied ones, per applied operator.
+    pub recosted_per_operator: f64,
+}
+
+/// Writes the energy log: `step,operator,delta,e_coverage,e_conformity`, one row per applied
+/// operator, the energies being those after the step.
+pub fn write_energy_csv(
+    out: &mut dyn Write,
+    log: &[rectmesh::decomposition::LogEntry],
+) -> std::io::Result<()> {
+    let mut w = std::io::BufWriter::new(out);
+    writeln!(w, "step,operator,delta,e_coverage,e_conformity")?;
+    for e in log {
+        writeln!(
+            w,
+            "{},{},{},{},{}",
+            e.step,
+            e.operator.name(),
+            e.delta,
+            e.coverage_energy,
+            e.conformity_energy
+        )?;
+    }
+    w.flush()
 }
 
 #[derive(Debug, Serialize)]
@@ -38,7 +82,7 @@ impl InputReport {
             vertices,
             vertices_in_file: intake.vertices_in_file,
             polygons_triangulated: intake.polygons_triangulated,
-            repairs: intake.repairs.clone(),
+            repairs: intake.repairs,
         }
     }
 }
@@ -50,12 +94,17 @@ pub struct ParamsReport {
     pub smooth_strength: Option<f64>,
     pub threads: usize,
     pub until: &'static str,
+    pub alpha: f64,
+    pub seed: u64,
+    pub relocate_fraction: f64,
 }
 
 #[derive(Debug, Default, Serialize)]
 pub struct Timings {
     pub load: f64,
     pub metric: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub decomposition: Option<f64>,
     pub total: f64,
 }
 

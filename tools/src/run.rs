@@ -1,14 +1,18 @@
 //! The commands.
 
-use crate::report::{InputReport, MetricSummary, ParamsReport, Report, Timings, write_metric_csv};
+use crate::report::{
+    DecompositionSummary, InputReport, MetricSummary, ParamsReport, Report, Timings,
+    write_energy_csv, write_metric_csv,
+};
 use crate::{RemeshArgs, ShapeArgs, Until};
 use rectmesh::components::{FacetGeometry, FacetId};
+use rectmesh::decomposition::{DecompositionParams, EnergyParams};
 use rectmesh::io::{IntakeReport, LoadedMesh, MeshError, write_atomically, write_tri_mesh};
 use rectmesh::metric::MetricParams;
 use rectmesh::shapes::{Shape, ShapeParams, generate};
 use rectmesh::smoothing::SmoothingParams;
 use rectmesh_systems::metric::MetricReport;
-use rectmesh_systems::{EventSink, Params, Session, SessionError};
+use rectmesh_systems::{EventSink, Params, Session, SessionError, Stage};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -68,6 +72,7 @@ fn write_file(
 struct RunOutcome {
     report: Report,
     csv: Vec<u8>,
+    energy_csv: Vec<u8>,
 }
 
 struct RunInput {
@@ -77,6 +82,7 @@ struct RunInput {
     smoothing: Option<SmoothingParams>,
     threads: Option<usize>,
     until: Until,
+    decomposition: DecompositionParams,
     load_seconds: f64,
     quiet: bool,
     started: Instant,
@@ -91,6 +97,11 @@ fn run_pipeline(run: RunInput) -> Result<RunOutcome, CliError> {
         },
         smoothing: run.smoothing,
         threads: run.threads,
+        decomposition: run.decomposition,
+        until: match run.until {
+            Until::Metric => Stage::Metric,
+            Until::Decomposition => Stage::Decomposition,
+        },
     };
     let LoadedMesh {
         mesh,
@@ -124,6 +135,27 @@ fn run_pipeline(run: RunInput) -> Result<RunOutcome, CliError> {
             }
         })?;
     }
+    let mut energy_csv = Vec::new();
+    let decomposition = session.decomposition().greedy.as_ref().map(|g| {
+        let coverage = g.coverage();
+        let counts = g.counts();
+        let applied = (counts.add + counts.delete + counts.relocate).max(1);
+        write_energy_csv(&mut energy_csv, g.log()).expect("writing to memory succeeds");
+        DecompositionSummary {
+            generators: g.generators().len(),
+            candidates: g.candidates().len(),
+            coverage_energy: g.coverage_energy(),
+            conformity_energy: g.conformity_energy(),
+            energy: g.energy(),
+            orphan_facets: coverage.iter().filter(|&&v| v == 0).count(),
+            overlap_facets: coverage.iter().filter(|&&v| v >= 2).count(),
+            operators: counts,
+            recosted_per_operator: (g.recosted() - g.candidates().len()) as f64 / applied as f64,
+        }
+    });
+    let decomposition_seconds = decomposition
+        .as_ref()
+        .map(|_| session.decomposition().seconds);
     let report = Report {
         input: InputReport::new(run.label, &intake, facets, vertices),
         params: ParamsReport {
@@ -133,16 +165,26 @@ fn run_pipeline(run: RunInput) -> Result<RunOutcome, CliError> {
             threads,
             until: match run.until {
                 Until::Metric => "metric",
+                Until::Decomposition => "decomposition",
             },
+            alpha: run.decomposition.energy.alpha,
+            seed: run.decomposition.seed,
+            relocate_fraction: run.decomposition.relocate_fraction,
         },
         timings_s: Timings {
             load: run.load_seconds,
             metric: metric_report.seconds,
+            decomposition: decomposition_seconds,
             total: run.started.elapsed().as_secs_f64(),
         },
         metric: MetricSummary::new(&metrics, &metric_report.stats, mean_area),
+        decomposition,
     };
-    Ok(RunOutcome { report, csv })
+    Ok(RunOutcome {
+        report,
+        csv,
+        energy_csv,
+    })
 }
 
 fn facet_geometry(session: &mut Session) -> Vec<FacetGeometry> {
@@ -156,7 +198,21 @@ fn facet_geometry(session: &mut Session) -> Vec<FacetGeometry> {
 
 fn summary(report: &Report) -> String {
     let m = &report.metric;
-    format!(
+    let decomposition = report.decomposition.as_ref().map_or(String::new(), |d| {
+        format!(
+            "\ndecomposition in {:.2} s: {} generators, E_v = {}, E_f = {:.3}, {} orphan and {} overlap facets; operators: {} add, {} delete, {} relocate",
+            report.timings_s.decomposition.unwrap_or(0.0),
+            d.generators,
+            d.coverage_energy,
+            d.conformity_energy,
+            d.orphan_facets,
+            d.overlap_facets,
+            d.operators.add,
+            d.operators.delete,
+            d.operators.relocate
+        )
+    });
+    let metric = format!(
         "{}: {} facets ({} in file), {} vertices; metric at ε = {}° in {:.2} s: aspect ratio median {:.2}, max {:.1}; {} floods for {} facets",
         report.input.path,
         report.input.facets,
@@ -168,7 +224,8 @@ fn summary(report: &Report) -> String {
         m.aspect_ratio.max,
         m.floods,
         report.input.facets,
-    )
+    );
+    metric + &decomposition
 }
 
 fn smoothing_of(enabled: bool, strength: f64) -> Result<Option<SmoothingParams>, CliError> {
@@ -184,6 +241,27 @@ fn smoothing_of(enabled: bool, strength: f64) -> Result<Option<SmoothingParams>,
         strength,
         ..SmoothingParams::default()
     }))
+}
+
+fn decomposition_of(alpha: f64, seed: u64, fraction: f64) -> Result<DecompositionParams, CliError> {
+    if !(alpha.is_finite() && alpha >= 0.0) {
+        return Err(CliError::Usage(format!(
+            "--alpha must be a finite number ≥ 0, got {alpha}"
+        )));
+    }
+    if !(0.0..=1.0).contains(&fraction) {
+        return Err(CliError::Usage(format!(
+            "--relocate-fraction must lie in [0, 1], got {fraction}"
+        )));
+    }
+    Ok(DecompositionParams {
+        energy: EnergyParams {
+            alpha,
+            ..EnergyParams::default()
+        },
+        relocate_fraction: fraction,
+        seed,
+    })
 }
 
 fn check_epsilon(epsilon: f64) -> Result<(), CliError> {
@@ -207,7 +285,16 @@ pub fn remesh(args: &RemeshArgs, quiet: bool) -> Result<(), CliError> {
     check_epsilon(args.epsilon)?;
     check_threads(args.threads)?;
     let smoothing = smoothing_of(args.smooth_normals, args.smooth_strength)?;
-    for out in [&args.report, &args.metric_csv].into_iter().flatten() {
+    let decomposition = decomposition_of(args.alpha, args.seed, args.relocate_fraction)?;
+    if args.energy_csv.is_some() && args.until == Until::Metric {
+        return Err(CliError::Usage(
+            "--energy-csv needs --until decomposition".into(),
+        ));
+    }
+    for out in [&args.report, &args.metric_csv, &args.energy_csv]
+        .into_iter()
+        .flatten()
+    {
         check_not_input(out, Some(&args.input))?;
     }
     let loaded = rectmesh::io::load(&args.input)?;
@@ -219,6 +306,7 @@ pub fn remesh(args: &RemeshArgs, quiet: bool) -> Result<(), CliError> {
         smoothing,
         threads: args.threads,
         until: args.until,
+        decomposition,
         load_seconds,
         quiet,
         started,
@@ -226,6 +314,11 @@ pub fn remesh(args: &RemeshArgs, quiet: bool) -> Result<(), CliError> {
     })?;
     if let Some(path) = &args.metric_csv {
         write_file(path, Some(&args.input), |w| w.write_all(&outcome.csv))?;
+    }
+    if let Some(path) = &args.energy_csv {
+        write_file(path, Some(&args.input), |w| {
+            w.write_all(&outcome.energy_csv)
+        })?;
     }
     let json = serde_json::to_string_pretty(&outcome.report).expect("the report serialises");
     if let Some(path) = &args.report {
@@ -312,7 +405,8 @@ pub fn default_job(quiet: bool) -> Result<(), CliError> {
         epsilon_deg: 15.0,
         smoothing: None,
         threads: None,
-        until: Until::Metric,
+        until: Until::Decomposition,
+        decomposition: DecompositionParams::default(),
         load_seconds: started.elapsed().as_secs_f64(),
         quiet,
         started,
@@ -320,9 +414,11 @@ pub fn default_job(quiet: bool) -> Result<(), CliError> {
     })?;
     let report_path = dir.join("report.json");
     let csv_path = dir.join("metric.csv");
+    let energy_path = dir.join("energy.csv");
     let json = serde_json::to_string_pretty(&outcome.report).expect("the report serialises");
     write_file(&report_path, None, |w| w.write_all(json.as_bytes()))?;
     write_file(&csv_path, None, |w| w.write_all(&outcome.csv))?;
+    write_file(&energy_path, None, |w| w.write_all(&outcome.energy_csv))?;
     if !quiet {
         println!("{}", summary(&outcome.report));
         println!("wrote:");
@@ -330,6 +426,7 @@ pub fn default_job(quiet: bool) -> Result<(), CliError> {
             (&input_path, "the input triangle mesh"),
             (&report_path, "the JSON report"),
             (&csv_path, "the per-facet metric (CSV)"),
+            (&energy_path, "the energy log of the decomposition (CSV)"),
         ] {
             println!("  {:<32} {what}", path.display());
         }

@@ -150,7 +150,7 @@ fn no_arguments_runs_the_default_job() {
     let o = rectmesh(&[], dir.path());
     assert!(o.status.success(), "{}", stderr(&o));
     let out = String::from_utf8_lossy(&o.stdout);
-    for file in ["report.json", "metric.csv"] {
+    for file in ["report.json", "metric.csv", "energy.csv"] {
         assert!(
             dir.path().join("rectmesh-out").join(file).is_file(),
             "{file} written"
@@ -180,4 +180,106 @@ fn every_shared_mesh_passes_the_metric_stage() {
         let report: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
         assert!(report["input"]["facets"].as_u64().unwrap() > 0);
     }
+}
+
+#[test]
+fn decomposition_report_and_energy_log() {
+    let dir = tempfile::tempdir().unwrap();
+    rectmesh(
+        &["shape", "box", "--resolution", "3", "-o", "box.obj"],
+        dir.path(),
+    );
+    let o = rectmesh(
+        &[
+            "remesh",
+            "box.obj",
+            "--until",
+            "decomposition",
+            "--alpha",
+            "0.5",
+            "--seed",
+            "4",
+            "--relocate-fraction",
+            "0.3",
+            "--energy-csv",
+            "e.csv",
+            "--report",
+            "r.json",
+            "--quiet",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let r: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("r.json")).unwrap()).unwrap();
+    assert_eq!(r["params"]["alpha"].as_f64(), Some(0.5));
+    assert_eq!(r["params"]["seed"].as_u64(), Some(4));
+    assert_eq!(r["params"]["relocate_fraction"].as_f64(), Some(0.3));
+    assert!(r["timings_s"]["decomposition"].as_f64().unwrap() >= 0.0);
+    let d = &r["decomposition"];
+    assert_eq!(
+        d["generators"].as_u64(),
+        Some(6),
+        "one generator per box face"
+    );
+    assert_eq!(d["coverage_energy"].as_u64(), Some(0));
+    assert_eq!(d["orphan_facets"].as_u64(), Some(0));
+    assert_eq!(d["overlap_facets"].as_u64(), Some(0));
+    assert!(d["conformity_energy"].as_f64().is_some());
+    let ops = &d["operators"];
+    let applied: u64 = ["add", "delete", "relocate"]
+        .iter()
+        .map(|k| ops[*k].as_u64().unwrap())
+        .sum();
+    let csv = std::fs::read_to_string(dir.path().join("e.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next(),
+        Some("step,operator,delta,e_coverage,e_conformity")
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len() as u64, applied);
+    for (i, row) in rows.iter().enumerate() {
+        assert_eq!(row[0], (i + 1).to_string());
+        assert!(["add", "delete", "relocate"].contains(&row[1]));
+        assert!(
+            row[2].parse::<f64>().unwrap() < 0.0,
+            "every applied operator lowers E"
+        );
+    }
+    let last = rows.last().unwrap();
+    assert_eq!(last[3], "0", "E_v after the last step");
+}
+
+#[test]
+fn energy_csv_needs_the_decomposition() {
+    let dir = tempfile::tempdir().unwrap();
+    rectmesh(
+        &["shape", "box", "--resolution", "2", "-o", "b.obj"],
+        dir.path(),
+    );
+    let o = rectmesh(
+        &[
+            "remesh",
+            "b.obj",
+            "--until",
+            "metric",
+            "--energy-csv",
+            "e.csv",
+        ],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(2));
+    let o = rectmesh(
+        &[
+            "remesh",
+            "b.obj",
+            "--until",
+            "decomposition",
+            "--alpha",
+            "-1",
+        ],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(2));
 }

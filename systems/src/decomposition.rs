@@ -1,0 +1,189 @@
+//! The decomposition stage as systems: greedy generator placement (paper §4) in budgets.
+//!
+//! [`decomposition_system`] (re)builds the greedy state when [`MetricsChanged`] arrives, then applies
+//! up to [`DecompositionBudget`] operators per schedule run. Each applied operator's dirty set is
+//! re-costed inside the kernel before the next pop, so the result does not depend on the budget.
+//! What changed is mirrored into the World — [`Coverage`] on the facets it touched, [`Conformity`] on
+//! the vertices, [`Generator`] entities spawned and despawned — and announced with
+//! [`GeneratorsChanged`] for later stages.
+
+use bevy_ecs::prelude::*;
+use rectmesh::components::{Conformity, Coverage, FacetGeometry, FacetId, VertexId};
+use rectmesh::decomposition::{DecompositionInput, Greedy};
+use rectmesh::metric::FacetMetric;
+use std::collections::HashMap;
+use std::time::Instant;
+
+use crate::events::{EngineEvent, EventSink, Phase};
+use crate::messages::{GeneratorsChanged, MetricsChanged};
+use crate::params::{EnginePool, Params, Stage};
+use crate::world::{Surface, assert_dense};
+
+/// A placed generator: an entity per generator, with its candidate and generator facet.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Component)]
+pub struct Generator {
+    /// Candidate index in the decomposition's candidate list.
+    pub candidate: u32,
+    /// Its generator facet.
+    pub facet: u32,
+}
+
+/// Operators applied per schedule run (default: unlimited, i.e. run to convergence in one run).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Resource)]
+pub struct DecompositionBudget(pub usize);
+
+impl Default for DecompositionBudget {
+    fn default() -> Self {
+        DecompositionBudget(usize::MAX)
+    }
+}
+
+/// The greedy state and the generator entities.
+#[derive(Debug, Default, Resource)]
+pub struct DecompositionState {
+    /// The greedy optimisation, once the metric exists.
+    pub greedy: Option<Greedy>,
+    /// Entity of each placed candidate.
+    pub entities: HashMap<u32, Entity>,
+    /// Wall time spent in the stage, seconds.
+    pub seconds: f64,
+}
+
+impl DecompositionState {
+    /// Whether the decomposition has converged (false before it starts).
+    pub fn converged(&self) -> bool {
+        self.greedy.as_ref().is_some_and(Greedy::converged)
+    }
+}
+
+/// Builds the greedy state on [`MetricsChanged`] and applies a budget of operators per run.
+#[allow(clippy::too_many_arguments)]
+pub fn decomposition_system(
+    mut commands: Commands,
+    mut metrics_changed: MessageReader<MetricsChanged>,
+    surface: Option<Res<Surface>>,
+    params: Res<Params>,
+    budget: Res<DecompositionBudget>,
+    pool: Res<EnginePool>,
+    sink: Res<EventSink>,
+    mut state: ResMut<DecompositionState>,
+    mut facets: Query<(&FacetId, &FacetGeometry, &FacetMetric, &mut Coverage)>,
+    mut vertices: Query<(&VertexId, &mut Conformity)>,
+    mut generators_changed: MessageWriter<GeneratorsChanged>,
+) {
+    let rebuild = !metrics_changed.is_empty();
+    metrics_changed.clear();
+    if params.until < Stage::Decomposition {
+        return;
+    }
+    let Some(surface) = surface else { return };
+    let n = surface.mesh.facet_count();
+    let mut chunks = facets
+        .contiguous_iter_mut()
+        .expect("facet components are dense");
+    let Some((ids, geometry, metrics, mut coverage)) = chunks.next() else {
+        return;
+    };
+    assert!(
+        chunks.next().is_none(),
+        "dense-table invariant: facets live in one table"
+    );
+    assert_dense(ids, n);
+    let input = DecompositionInput {
+        positions: &surface.mesh.positions,
+        triangles: &surface.mesh.triangles,
+        geometry,
+        metrics,
+        topology: &surface.topology,
+        cos_epsilon: params.metric.cos_epsilon(),
+    };
+    let start = Instant::now();
+    if rebuild {
+        let removed: Vec<u32> = state.entities.keys().copied().collect();
+        for (_, e) in state.entities.drain() {
+            commands.entity(e).despawn();
+        }
+        if !removed.is_empty() {
+            generators_changed.write(GeneratorsChanged {
+                added: Vec::new(),
+                removed,
+            });
+        }
+        sink.send(EngineEvent::PhaseStarted {
+            phase: Phase::Decomposition,
+            total: n,
+        });
+        let decomposition = params.decomposition;
+        state.greedy = Some(pool.install(|| Greedy::new(&input, decomposition)));
+        coverage.iter_mut().for_each(|c| c.0 = 0);
+    }
+    let Some(greedy) = state.greedy.as_mut() else {
+        return;
+    };
+    if greedy.converged() {
+        return;
+    }
+    let outcome = pool.install(|| greedy.step(&input, budget.0));
+    let counts = greedy.counts();
+    let converged = greedy.converged();
+    let coverage_now = greedy.coverage().to_vec();
+    let energies = greedy.vertex_energies().to_vec();
+    let candidates: Vec<u32> = outcome
+        .changes
+        .iter()
+        .flat_map(|c| c.added)
+        .map(|a| greedy.candidates().list[a as usize].facet)
+        .collect();
+
+    let nv = surface.mesh.vertex_count();
+    let mut vchunks = vertices
+        .contiguous_iter_mut()
+        .expect("vertex components are dense");
+    let (vids, mut conformity) = vchunks.next().expect("one vertex table");
+    assert_dense(vids, nv);
+    let mut added = Vec::new();
+    let mut removed = Vec::new();
+    let mut facet_of_added = candidates.into_iter();
+    for change in &outcome.changes {
+        for &f in &change.facets {
+            coverage[f as usize].0 = coverage_now[f as usize];
+        }
+        for &w in &change.vertices {
+            conformity[w as usize].0 = energies[w as usize];
+        }
+        if let Some(r) = change.removed {
+            if let Some(e) = state.entities.remove(&r) {
+                commands.entity(e).despawn();
+            }
+            removed.push(r);
+        }
+        if let Some(a) = change.added {
+            let facet = facet_of_added
+                .next()
+                .expect("one facet per added candidate");
+            let e = commands
+                .spawn(Generator {
+                    candidate: a,
+                    facet,
+                })
+                .id();
+            state.entities.insert(a, e);
+            added.push(a);
+        }
+    }
+    if !added.is_empty() || !removed.is_empty() {
+        generators_changed.write(GeneratorsChanged { added, removed });
+    }
+    state.seconds += start.elapsed().as_secs_f64();
+    sink.send(EngineEvent::Progress {
+        phase: Phase::Decomposition,
+        done: counts.add + counts.delete + counts.relocate,
+    });
+    if converged {
+        let seconds = state.seconds;
+        sink.send(EngineEvent::PhaseFinished {
+            phase: Phase::Decomposition,
+            seconds,
+        });
+    }
+}
