@@ -1,6 +1,5 @@
 //! The engine: a Session's World mirrors the decomposition, and a host World keeps its own data.
 
-use bevy_ecs::prelude::*;
 use rectmesh::components::{Coverage, FacetId};
 use rectmesh::shapes::{Shape, ShapeParams, generate};
 use rectmesh_systems::{DecompositionBudget, Generator, Params, Session};

@@ -13,7 +13,7 @@
 //! other operator's cost depends only on coverage and vertex coverage the application did not touch.
 
 use super::candidates::{Candidates, DecompositionInput, FloodScratch, covering_set, vertex_cover};
-use super::energy::{CornerView, EnergyParams, pair_term, vertex_energy};
+use super::energy::{CornerView, EnergyParams, Isolation, pair_term, vertex_energy};
 use crate::rng::mix;
 use rayon::prelude::*;
 use std::cmp::Ordering;
@@ -184,6 +184,8 @@ impl Ord for Entry {
 struct CandidateSets {
     facets: Vec<u32>,
     vertices: Vec<u32>,
+    /// `in_zone[i]`: `vertices[i]` lies in one of the candidate's corner zones (Φ > 0).
+    in_zone: Vec<bool>,
 }
 
 /// Ids held by the candidate-set cache at most (4 bytes each): beyond it sets are recomputed on
@@ -228,6 +230,11 @@ impl SetCache {
         let mut sets = CandidateSets::default();
         covering_set(input, g, scratch, &mut sets.facets);
         vertex_cover(input, g, &sets.facets, scratch, &mut sets.vertices);
+        sets.in_zone = sets
+            .vertices
+            .iter()
+            .map(|&w| CornerView::new(input, c, g, w).in_zone())
+            .collect();
         let sets = Arc::new(sets);
         let size = sets.facets.len() + sets.vertices.len();
         if self.held.fetch_add(size, AtomicOrdering::Relaxed) + size <= CACHE_CAPACITY {
@@ -266,6 +273,10 @@ pub struct Greedy {
     vertex_cover: Vec<Vec<CornerView>>,
     /// P(w) = Σ over unordered pairs of N_w of the pair term.
     pair_sum: Vec<f64>,
+    /// #{h ∈ N_w : w lies in a corner zone of h}. Where it is 0, E_f(w) = 0 exactly (P(w) is reset
+    /// to 0) under the corner-zone and no-isolation rules, and an operator whose generator has no
+    /// zone at w cannot change E_f(w): evaluations skip such vertices.
+    zone_count: Vec<u32>,
     vertex_energy: Vec<f64>,
     coverage_energy: u64,
     conformity_energy: f64,
@@ -294,6 +305,7 @@ impl Greedy {
             coverage: vec![0; nf],
             vertex_cover: vec![Vec::new(); nv],
             pair_sum: vec![0.0; nv],
+            zone_count: vec![0; nv],
             vertex_energy: vec![0.0; nv],
             coverage_energy: nf as u64,
             conformity_energy: 0.0,
@@ -446,7 +458,8 @@ impl Greedy {
             let kept = |h: &&CornerView| Some(h.generator) != removed;
             let mut pair_sum = self.pair_sum[w as usize];
             let mut n = list.len();
-            if let Some(rv) = removed.and_then(|r| list.iter().find(|v| v.generator == r)) {
+            let removed_view = removed.and_then(|r| list.iter().find(|v| v.generator == r));
+            if let Some(rv) = removed_view {
                 pair_sum -= list
                     .iter()
                     .filter(kept)
@@ -466,16 +479,24 @@ impl Greedy {
                 1 => view.or_else(|| list.iter().find(kept).copied()),
                 _ => None,
             };
-            let pair_sum = if n >= 2 { pair_sum } else { 0.0 };
+            let zones = self.zone_count[w as usize] as i64
+                - removed_view.is_some_and(CornerView::in_zone) as i64
+                + view.is_some_and(|v| v.in_zone()) as i64;
+            // As `apply` does: with fewer than two generators or no zone left there are no pairs.
+            let pair_sum = if n >= 2 && zones > 0 { pair_sum } else { 0.0 };
             energy.vertex_energy_from(n, pair_sum, lone.as_ref()) - self.vertex_energy[w as usize]
         };
+        let skip_zone_free = energy.isolation != Isolation::AllVertices;
+        let zone_free = |w: u32| skip_zone_free && self.zone_count[w as usize] == 0;
         let mut conformity = 0.0;
-        for &w in add_vertices {
+        for (&w, &in_zone) in add_vertices.iter().zip(&add.in_zone) {
             scratch.second_vertices.insert(w);
-            conformity += eval(w);
+            if in_zone || !zone_free(w) {
+                conformity += eval(w);
+            }
         }
         for &w in &rem.vertices {
-            if !scratch.second_vertices.contains(w) {
+            if !scratch.second_vertices.contains(w) && !zone_free(w) {
                 conformity += eval(w);
             }
         }
@@ -554,9 +575,16 @@ impl Greedy {
                 };
                 let rv = list.swap_remove(at);
                 let drop: f64 = list.iter().map(|h| pair_term(&rv, h)).sum();
-                // Below two generators there are no pairs: reset exactly instead of drifting.
+                let zones = &mut self.zone_count[w as usize];
+                *zones -= rv.in_zone() as u32;
+                // Below two generators, or with no zone left, every pair term is 0: reset exactly
+                // instead of keeping rounding residue.
                 let sum = &mut self.pair_sum[w as usize];
-                *sum = if list.len() >= 2 { *sum - drop } else { 0.0 };
+                *sum = if list.len() >= 2 && *zones > 0 {
+                    *sum - drop
+                } else {
+                    0.0
+                };
             }
             for &t in &std::mem::take(&mut self.targets[r as usize]) {
                 self.sources[t as usize].retain(|&s| s != r);
@@ -574,6 +602,7 @@ impl Greedy {
             }
             for &w in &sets.vertices {
                 let view = CornerView::new(input, a, g, w);
+                self.zone_count[w as usize] += view.in_zone() as u32;
                 let list = &mut self.vertex_cover[w as usize];
                 self.pair_sum[w as usize] += list.iter().map(|h| pair_term(&view, h)).sum::<f64>();
                 list.push(view);
