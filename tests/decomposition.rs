@@ -283,3 +283,67 @@ fn conformity_term_aligns_corners() {
         );
     }
 }
+
+/// Every operator's evaluated cost equals the energy difference of the two generator sets computed
+/// from scratch: additions, deletions and relocations, at several points of a run.
+#[test]
+fn evaluated_costs_equal_from_scratch_differences() {
+    let p = Prepared::new(shape(Shape::Torus, 16, 0.3), 15.0);
+    let input = p.input();
+    let mut g = Greedy::new(&input, params(0.5));
+    let energy = EnergyParams::default();
+    let mut scratch = FloodScratch::new(p.geometry.len(), p.mesh.positions.len());
+    let mut checked = [0usize; 3];
+    for _ in 0..4 {
+        g.step(&input, 6);
+        let gens = g.generators();
+        let (ev0, ef0) = energy_from_scratch(&input, g.candidates(), &energy, &gens);
+        let mut ops: Vec<Operator> = (0..g.candidates().len() as u32)
+            .filter(|c| !gens.contains(c))
+            .step_by(17)
+            .map(Operator::Add)
+            .collect();
+        for &c in &gens {
+            ops.push(Operator::Delete(c));
+            ops.extend(
+                g.relocation_targets(c)
+                    .iter()
+                    .filter(|t| !gens.contains(t))
+                    .map(|&t| Operator::Relocate(c, t)),
+            );
+        }
+        for op in ops {
+            let mut after: Vec<u32> = gens.clone();
+            match op {
+                Operator::Add(o) => after.push(o),
+                Operator::Delete(d) => after.retain(|&c| c != d),
+                Operator::Relocate(r, t) => {
+                    after.retain(|&c| c != r);
+                    after.push(t);
+                }
+            }
+            let (ev1, ef1) = energy_from_scratch(&input, g.candidates(), &energy, &after);
+            let cost = g.evaluate(&input, op, &mut scratch);
+            assert_eq!(cost.coverage, ev1 as i64 - ev0 as i64, "{op:?}: ΔE_v");
+            assert!(
+                (cost.conformity - (ef1 - ef0)).abs() < 1e-9 * ef0.max(1.0),
+                "{op:?}: ΔE_f {} vs {}",
+                cost.conformity,
+                ef1 - ef0
+            );
+            checked[op_kind(op)] += 1;
+        }
+    }
+    assert!(
+        checked.iter().all(|&k| k > 0),
+        "every kind was checked: {checked:?}"
+    );
+}
+
+fn op_kind(op: Operator) -> usize {
+    match op {
+        Operator::Add(_) => 0,
+        Operator::Delete(_) => 1,
+        Operator::Relocate(..) => 2,
+    }
+}

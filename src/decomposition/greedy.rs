@@ -381,6 +381,11 @@ impl Greedy {
         self.recosted
     }
 
+    /// The relocation targets of placed generator `g` (empty when g is not placed).
+    pub fn relocation_targets(&self, g: u32) -> &[u32] {
+        &self.targets[g as usize]
+    }
+
     /// The parameters.
     pub fn params(&self) -> &DecompositionParams {
         &self.params
@@ -450,10 +455,12 @@ impl Greedy {
         scratch.second_vertices.clear();
         let added_facet = added.map(|a| self.candidates.list[a as usize].facet);
         let energy = &self.params.energy;
-        let eval = |w: u32| {
+        // `in_added`: w ∈ V₂ of the added candidate (a relocation's removed-only vertices are not).
+        let eval = |w: u32, in_added: bool| {
             let list = &self.vertex_cover[w as usize];
             let view = added
                 .zip(added_facet)
+                .filter(|_| in_added)
                 .map(|(a, f)| CornerView::new(input, a, f, w));
             let kept = |h: &&CornerView| Some(h.generator) != removed;
             let mut pair_sum = self.pair_sum[w as usize];
@@ -492,12 +499,12 @@ impl Greedy {
         for (&w, &in_zone) in add_vertices.iter().zip(&add.in_zone) {
             scratch.second_vertices.insert(w);
             if in_zone || !zone_free(w) {
-                conformity += eval(w);
+                conformity += eval(w, true);
             }
         }
         for &w in &rem.vertices {
             if !scratch.second_vertices.contains(w) && !zone_free(w) {
-                conformity += eval(w);
+                conformity += eval(w, false);
             }
         }
         Cost {

@@ -61,7 +61,12 @@ struct RemeshArgs {
     #[arg(long, value_enum)]
     until: Until,
     /// ε, the normal-deviation tolerance in degrees, in (0, 90).
-    #[arg(long, default_value_t = 15.0, value_name = "DEG")]
+    #[arg(
+        long,
+        default_value_t = 15.0,
+        value_name = "DEG",
+        allow_negative_numbers = true
+    )]
     epsilon: f64,
     /// Smooth facet normals (feature-preserving) before the metric, for noisy scans.
     #[arg(long)]
@@ -84,13 +89,23 @@ struct RemeshArgs {
     #[arg(long, value_name = "FILE.csv")]
     metric_csv: Option<PathBuf>,
     /// α, the weight of conformity against coverage in the decomposition energy.
-    #[arg(long, default_value_t = 0.5, value_name = "A")]
+    #[arg(
+        long,
+        default_value_t = 0.5,
+        value_name = "A",
+        allow_negative_numbers = true
+    )]
     alpha: f64,
     /// Seed of the relocation samples.
     #[arg(long, default_value_t = 1, value_name = "S")]
     seed: u64,
     /// Fraction of the candidates covered by a generator tried as its relocation targets, in [0, 1].
-    #[arg(long, default_value_t = 0.2, value_name = "F")]
+    #[arg(
+        long,
+        default_value_t = 0.2,
+        value_name = "F",
+        allow_negative_numbers = true
+    )]
     relocate_fraction: f64,
     /// Write the energy log (one row per applied operator) as CSV here.
     #[arg(long, value_name = "FILE.csv")]

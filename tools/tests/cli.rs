@@ -59,7 +59,12 @@ fn shape_then_remesh_writes_report_and_csv() {
     let report: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.path().join("r.json")).unwrap()).unwrap();
     let facets = report["input"]["facets"].as_u64().unwrap();
-    assert_eq!(facets, 6 * 2 * 16, "a 4 × 4 grid of quads per face");
+    // The 2 × 1.5 × 1 box at resolution 4 has 4 × 3 × 2 cells along its axes.
+    assert_eq!(
+        facets,
+        4 * (4 * 3 + 3 * 2 + 2 * 4),
+        "a grid of split quads per face"
+    );
     for key in ["facets_in_file", "vertices", "repairs"] {
         assert!(!report["input"][key].is_null(), "input.{key}");
     }
