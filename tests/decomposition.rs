@@ -4,53 +4,16 @@
 mod common;
 
 use rectmesh::TriMesh;
-use rectmesh::components::FacetGeometry;
 use rectmesh::decomposition::candidates::{FloodScratch, covering_set};
 use rectmesh::decomposition::{
-    DecompositionInput, DecompositionParams, EnergyParams, Greedy, Operator, energy_from_scratch,
+    DecompositionParams, EnergyParams, Greedy, Operator, energy_from_scratch,
 };
-use rectmesh::metric::{FacetMetric, MetricInput, MetricParams, compute_metrics};
 use rectmesh::shapes::{Shape, ShapeParams, generate};
-use rectmesh::topology::Topology;
 
-struct Prepared {
-    mesh: TriMesh,
-    topology: Topology,
-    geometry: Vec<FacetGeometry>,
-    metrics: Vec<FacetMetric>,
-    cos_epsilon: f64,
-}
+use common::Prepared;
 
-impl Prepared {
-    fn new(mesh: TriMesh, epsilon_deg: f64) -> Self {
-        let topology = Topology::new(&mesh);
-        let geometry = FacetGeometry::of_mesh(&mesh, &topology);
-        let params = MetricParams {
-            epsilon_deg,
-            ..MetricParams::default()
-        };
-        let mut metrics = vec![FacetMetric::default(); mesh.facet_count()];
-        let input = MetricInput::new(&mesh.positions, &mesh.triangles, &geometry, &topology);
-        compute_metrics(&input, &params, &mut metrics, &|_| {});
-        Prepared {
-            cos_epsilon: params.cos_epsilon(),
-            mesh,
-            topology,
-            geometry,
-            metrics,
-        }
-    }
-
-    fn input(&self) -> DecompositionInput<'_> {
-        DecompositionInput {
-            positions: &self.mesh.positions,
-            triangles: &self.mesh.triangles,
-            geometry: &self.geometry,
-            metrics: &self.metrics,
-            topology: &self.topology,
-            cos_epsilon: self.cos_epsilon,
-        }
-    }
+fn prepared(mesh: TriMesh, epsilon_deg: f64) -> Prepared {
+    Prepared::new(mesh, epsilon_deg, 2)
 }
 
 fn shape(s: Shape, resolution: u32, jitter: f64) -> TriMesh {
@@ -77,7 +40,7 @@ fn params(alpha: f64) -> DecompositionParams {
 #[test]
 fn box_gets_six_generators_and_a_partition() {
     for (resolution, jitter) in [(2, 0.0), (6, 0.0), (9, 0.3)] {
-        let p = Prepared::new(shape(Shape::Box, resolution, jitter), 15.0);
+        let p = prepared(shape(Shape::Box, resolution, jitter), 15.0);
         let input = p.input();
         let mut g = Greedy::new(&input, params(0.5));
         g.run(&input);
@@ -97,7 +60,7 @@ fn incremental_energy_equals_from_scratch() {
         shape(Shape::CadPart, 8, 0.0),
         shape(Shape::Saddle, 16, 0.0),
     ] {
-        let p = Prepared::new(mesh, 15.0);
+        let p = prepared(mesh, 15.0);
         let input = p.input();
         let mut g = Greedy::new(&input, params(0.5));
         let mut checks = 0;
@@ -119,7 +82,7 @@ fn incremental_energy_equals_from_scratch() {
 
 #[test]
 fn result_does_not_depend_on_the_budget_or_threads() {
-    let p = Prepared::new(shape(Shape::Torus, 18, 0.3), 15.0);
+    let p = prepared(shape(Shape::Torus, 18, 0.3), 15.0);
     let input = p.input();
     let run = |budget: usize, threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new()
@@ -147,7 +110,7 @@ fn every_applied_operator_lowers_the_energy_and_none_remains() {
         shape(Shape::Sphere, 3, 0.0),
         shape(Shape::CappedCylinder, 12, 0.0),
     ] {
-        let p = Prepared::new(mesh, 15.0);
+        let p = prepared(mesh, 15.0);
         let input = p.input();
         let mut g = Greedy::new(&input, params(0.5));
         g.run(&input);
@@ -168,7 +131,7 @@ fn every_applied_operator_lowers_the_energy_and_none_remains() {
 
 #[test]
 fn first_operator_is_the_best_addition() {
-    let p = Prepared::new(shape(Shape::CadPart, 8, 0.2), 15.0);
+    let p = prepared(shape(Shape::CadPart, 8, 0.2), 15.0);
     let input = p.input();
     // α = 0: the addition with the largest covering set.
     let mut g = Greedy::new(&input, params(0.0));
@@ -257,7 +220,7 @@ fn conformity_term_aligns_corners() {
         (shape(Shape::Sphere, 8, 0.0), 15.0),
         (shape(Shape::Saddle, 16, 0.0), 10.0),
     ] {
-        let p = Prepared::new(mesh, epsilon);
+        let p = prepared(mesh, epsilon);
         let input = p.input();
         let mut with = Greedy::new(&input, params(0.5));
         with.run(&input);
@@ -288,7 +251,7 @@ fn conformity_term_aligns_corners() {
 /// from scratch: additions, deletions and relocations, at several points of a run.
 #[test]
 fn evaluated_costs_equal_from_scratch_differences() {
-    let p = Prepared::new(shape(Shape::Torus, 16, 0.3), 15.0);
+    let p = prepared(shape(Shape::Torus, 16, 0.3), 15.0);
     let input = p.input();
     let mut g = Greedy::new(&input, params(0.5));
     let energy = EnergyParams::default();

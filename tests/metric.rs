@@ -4,45 +4,15 @@ mod common;
 
 use glam::{DVec2, DVec3};
 use rectmesh::TriMesh;
-use rectmesh::components::FacetGeometry;
-use rectmesh::metric::{
-    FacetMetric, MetricInput, MetricParams, MetricStats, compute_facet_metric, compute_metrics,
-};
+use rectmesh::metric::{FacetMetric, MetricInput, MetricParams, compute_facet_metric};
 use rectmesh::shapes::{Shape, ShapeParams, generate};
-use rectmesh::topology::{NO_FACET, Topology};
+use rectmesh::topology::NO_FACET;
 use std::collections::HashSet;
 
-struct Computed {
-    mesh: TriMesh,
-    topology: Topology,
-    geometry: Vec<FacetGeometry>,
-    metrics: Vec<FacetMetric>,
-    stats: MetricStats,
-}
+type Computed = common::Prepared;
 
 fn compute_on(mesh: TriMesh, epsilon_deg: f64, threads: usize) -> Computed {
-    let topology = Topology::new(&mesh);
-    let geometry = FacetGeometry::of_mesh(&mesh, &topology);
-    let params = MetricParams {
-        epsilon_deg,
-        ..MetricParams::default()
-    };
-    let mut metrics = vec![FacetMetric::default(); mesh.facet_count()];
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .unwrap();
-    let stats = pool.install(|| {
-        let input = MetricInput::new(&mesh.positions, &mesh.triangles, &geometry, &topology);
-        compute_metrics(&input, &params, &mut metrics, &|_| {})
-    });
-    Computed {
-        mesh,
-        topology,
-        geometry,
-        metrics,
-        stats,
-    }
+    common::Prepared::new(mesh, epsilon_deg, threads)
 }
 
 fn shape(shape: Shape, resolution: u32, jitter: f64) -> TriMesh {

@@ -1,7 +1,70 @@
 //! Shared helpers of the integration tests: finding the real meshes of `../shared/meshes`.
 #![allow(dead_code)]
 
+use rectmesh::TriMesh;
+use rectmesh::components::FacetGeometry;
+use rectmesh::decomposition::DecompositionInput;
+use rectmesh::metric::{FacetMetric, MetricInput, MetricParams, MetricStats, compute_metrics};
+use rectmesh::topology::Topology;
 use std::path::{Path, PathBuf};
+
+/// A mesh with its topology, facet geometry and metrics at ε, computed on a pool of `threads`.
+pub struct Prepared {
+    pub mesh: TriMesh,
+    pub topology: Topology,
+    pub geometry: Vec<FacetGeometry>,
+    pub metrics: Vec<FacetMetric>,
+    pub stats: MetricStats,
+    pub cos_epsilon: f64,
+}
+
+impl Prepared {
+    pub fn new(mesh: TriMesh, epsilon_deg: f64, threads: usize) -> Self {
+        let topology = Topology::new(&mesh);
+        let geometry = FacetGeometry::of_mesh(&mesh, &topology);
+        let params = MetricParams {
+            epsilon_deg,
+            ..MetricParams::default()
+        };
+        let mut metrics = vec![FacetMetric::default(); mesh.facet_count()];
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let stats = pool.install(|| {
+            let input = MetricInput::new(&mesh.positions, &mesh.triangles, &geometry, &topology);
+            compute_metrics(&input, &params, &mut metrics, &|_| {})
+        });
+        Prepared {
+            cos_epsilon: params.cos_epsilon(),
+            mesh,
+            topology,
+            geometry,
+            metrics,
+            stats,
+        }
+    }
+
+    pub fn metric_input(&self) -> MetricInput<'_> {
+        MetricInput::new(
+            &self.mesh.positions,
+            &self.mesh.triangles,
+            &self.geometry,
+            &self.topology,
+        )
+    }
+
+    pub fn input(&self) -> DecompositionInput<'_> {
+        DecompositionInput {
+            positions: &self.mesh.positions,
+            triangles: &self.mesh.triangles,
+            geometry: &self.geometry,
+            metrics: &self.metrics,
+            topology: &self.topology,
+            cos_epsilon: self.cos_epsilon,
+        }
+    }
+}
 
 /// The workspace root: the nearest ancestor of this package's manifest folder whose `Cargo.toml`
 /// declares `[workspace]`.
