@@ -302,3 +302,98 @@ fn every_shared_mesh_has_valid_rectangles() {
         assert_eq!(c.stats.fallbacks, 0, "{}: no fallbacks", path.display());
     }
 }
+
+/// Noise along the normals spoils the tolerance regions of a box; feature-preserving normal
+/// smoothing before the metric recovers the faces.
+#[test]
+fn noisy_box_recovers_its_faces_with_smoothed_normals() {
+    use rectmesh::rng::Rng;
+    use rectmesh::smoothing::SmoothingParams;
+    use rectmesh_systems::{Params, Session, Stage};
+    const NOISE: f64 = 0.2;
+    const EPSILON: f64 = 4.0;
+    let mut mesh = shape(Shape::Box, 16, 0.0);
+    // Up to 20% of the edge length along the face normal, on vertices off the creases, against ε = 4°.
+    let edge = 2.0 / 16.0;
+    let mut rng = Rng::new(11);
+    for p in mesh.positions.iter_mut() {
+        let on_face: Vec<usize> = (0..3)
+            .filter(|&i| (p[i].abs() - [1.0, 0.75, 0.5][i]).abs() < 1e-12)
+            .collect();
+        if let [axis] = on_face[..] {
+            p[axis] += rng.range_f64(-NOISE, NOISE) * edge;
+        }
+    }
+    let recovered = |smoothing: Option<SmoothingParams>| {
+        let params = Params {
+            smoothing,
+            until: Stage::Metric,
+            ..Params::default()
+        };
+        let mut session = Session::new(mesh.clone(), params).unwrap();
+        session.run();
+        let metrics = session.metrics();
+        let whole = metrics
+            .iter()
+            .enumerate()
+            .filter(|&(f, m)| {
+                let (_, area, _) = box_face(mesh.facet_vector_area(f).normalize());
+                m.area() >= 0.95 * area
+            })
+            .count();
+        whole as f64 / metrics.len() as f64
+    };
+    let raw = recovered(None);
+    let smoothed = recovered(Some(SmoothingParams::default()));
+    assert!(
+        smoothed >= 0.95,
+        "with smoothing {smoothed} of the facets get their whole face"
+    );
+    assert!(raw < smoothed, "without smoothing {raw}, with {smoothed}");
+}
+
+mod linf {
+    use glam::DVec3;
+    use proptest::prelude::*;
+    use rectmesh::metric::FacetMetric;
+
+    fn metric(c: [f64; 3], u: [f64; 3], k: f64) -> FacetMetric {
+        let u = DVec3::from(u);
+        let n = u.normalize().any_orthonormal_vector();
+        let v = n.cross(u).normalize() * (u.length() * k);
+        FacetMetric {
+            center: DVec3::from(c),
+            u,
+            v,
+            normal: n,
+            corners: [0; 4],
+        }
+    }
+
+    proptest! {
+        /// d∞ is max(|s|, |t|) of the metric coordinates: 0 at Γ, 1 at every corner, symmetric,
+        /// invariant along n̄, and it obeys the triangle inequality.
+        #[test]
+        fn linf_is_the_rectangle_norm(
+            c in prop::array::uniform3(-10.0f64..10.0),
+            u in prop::array::uniform3(0.1f64..5.0),
+            k in 0.01f64..1.0,
+            p in prop::array::uniform3(-20.0f64..20.0),
+            q in prop::array::uniform3(-20.0f64..20.0),
+            r in prop::array::uniform3(-20.0f64..20.0),
+            lift in -5.0f64..5.0,
+        ) {
+            let m = metric(c, u, k);
+            let (p, q, r) = (DVec3::from(p), DVec3::from(q), DVec3::from(r));
+            prop_assert!(m.linf(m.center) == 0.0);
+            for corner in m.corner_points() {
+                prop_assert!((m.linf(corner) - 1.0).abs() < 1e-9);
+            }
+            let s = m.local(p);
+            prop_assert!((m.linf(p) - s.x.abs().max(s.y.abs())).abs() < 1e-12);
+            prop_assert!((m.linf_between(p, q) - m.linf_between(q, p)).abs() < 1e-12);
+            prop_assert!((m.linf(p + m.normal * lift) - m.linf(p)).abs() < 1e-9 * (1.0 + m.linf(p)));
+            prop_assert!(m.linf_between(p, r) <= m.linf_between(p, q) + m.linf_between(q, r) + 1e-9);
+        }
+    }
+}
