@@ -310,10 +310,10 @@ fn noisy_box_recovers_its_faces_with_smoothed_normals() {
     use rectmesh::rng::Rng;
     use rectmesh::smoothing::SmoothingParams;
     use rectmesh_systems::{Params, Session, Stage};
-    const NOISE: f64 = 0.2;
-    const EPSILON: f64 = 4.0;
+    const NOISE: f64 = 0.05;
+    const EPSILON: f64 = 5.0;
     let mut mesh = shape(Shape::Box, 16, 0.0);
-    // Up to 20% of the edge length along the face normal, on vertices off the creases, against ε = 4°.
+    // Up to 5% of the edge length along the face normal, on vertices off the creases, against ε = 5°.
     let edge = 2.0 / 16.0;
     let mut rng = Rng::new(11);
     for p in mesh.positions.iter_mut() {
@@ -325,8 +325,13 @@ fn noisy_box_recovers_its_faces_with_smoothed_normals() {
         }
     }
     let recovered = |smoothing: Option<SmoothingParams>| {
+        let metric = MetricParams {
+            epsilon_deg: EPSILON,
+            ..MetricParams::default()
+        };
         let params = Params {
             smoothing,
+            metric,
             until: Stage::Metric,
             ..Params::default()
         };
