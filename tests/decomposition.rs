@@ -310,3 +310,38 @@ fn op_kind(op: Operator) -> usize {
         Operator::Relocate(..) => 2,
     }
 }
+
+/// The real meshes whose decomposition converges in well under a second in release: each ends
+/// exactly at the energy its generator set has from scratch. (fandisk, the organic meshes and amo
+/// take from seconds to far longer with eager re-costing; they are timed by `rectmesh-bench`.)
+#[test]
+fn real_meshes_converge() {
+    for name in [
+        "anchor.off",
+        "cylinder.off",
+        "couplingdown.off",
+        "bunny.off",
+    ] {
+        let Some(path) = common::mesh_path(name) else {
+            return;
+        };
+        let mesh = rectmesh::io::load(&path).unwrap().mesh;
+        let p = prepared(mesh, 15.0);
+        let input = p.input();
+        let mut g = Greedy::new(&input, params(0.5));
+        g.run(&input);
+        assert!(g.converged() && !g.generators().is_empty(), "{name}");
+        let (ev, ef) =
+            energy_from_scratch(&input, g.candidates(), &g.params().energy, &g.generators());
+        assert_eq!(ev, g.coverage_energy(), "{name}");
+        assert!(
+            (ef - g.conformity_energy()).abs() <= 1e-9 * ef.max(1.0),
+            "{name}"
+        );
+        if name == "cylinder.off" {
+            // A half cylinder at ε = 15°: six axis-parallel strips of 30° partition it exactly.
+            assert_eq!(g.generators().len(), 6);
+            assert_eq!(g.coverage_energy(), 0);
+        }
+    }
+}
