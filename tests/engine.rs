@@ -1,8 +1,9 @@
 //! The engine: a Session's World mirrors the decomposition, and a host World keeps its own data.
 
+use bevy_ecs::message::Messages;
 use rectmesh::components::{Coverage, FacetId};
 use rectmesh::shapes::{Shape, ShapeParams, generate};
-use rectmesh_systems::{DecompositionBudget, Generator, Params, Session};
+use rectmesh_systems::{CoverageChanged, DecompositionBudget, Generator, Params, Session};
 
 #[test]
 fn session_mirrors_generators_and_coverage_in_the_world() {
@@ -16,6 +17,22 @@ fn session_mirrors_generators_and_coverage_in_the_world() {
     );
     let mut session = Session::new(mesh.clone(), Params::default()).unwrap();
     session.world_mut().insert_resource(DecompositionBudget(3));
+    assert!(!session.step());
+    // After three additions from nothing, the coverage message names exactly the covered facets.
+    let covered: Vec<u32> = {
+        let greedy = session.decomposition().greedy.as_ref().unwrap();
+        assert_eq!(greedy.log().len(), 3);
+        (0..mesh.facet_count() as u32)
+            .filter(|&f| greedy.coverage()[f as usize] > 0)
+            .collect()
+    };
+    let messages = session.world().resource::<Messages<CoverageChanged>>();
+    let named: Vec<u32> = messages
+        .get_cursor()
+        .read(messages)
+        .flat_map(|m| m.facets.iter().copied())
+        .collect();
+    assert_eq!(named, covered);
     let mut runs = 0;
     while !session.step() {
         runs += 1;

@@ -5,7 +5,7 @@
 //! re-costed inside the kernel before the next pop, so the result does not depend on the budget.
 //! What changed is mirrored into the World — [`Coverage`] on the facets it touched, [`Conformity`] on
 //! the vertices, [`Generator`] entities spawned and despawned — and announced with
-//! [`GeneratorsChanged`] for later stages.
+//! [`GeneratorsChanged`], [`CoverageChanged`] and [`ConformityChanged`] for later stages.
 
 use bevy_ecs::prelude::*;
 use rectmesh::components::{Conformity, Coverage, FacetGeometry, FacetId, VertexId};
@@ -15,7 +15,7 @@ use std::collections::HashMap;
 use std::time::Instant;
 
 use crate::events::{EngineEvent, EventSink, Phase};
-use crate::messages::{GeneratorsChanged, MetricsChanged};
+use crate::messages::{ConformityChanged, CoverageChanged, GeneratorsChanged, MetricsChanged};
 use crate::params::{EnginePool, Params, Stage};
 use crate::world::{Surface, assert_dense};
 
@@ -70,6 +70,8 @@ pub fn decomposition_system(
     mut facets: Query<(&FacetId, &FacetGeometry, &FacetMetric, &mut Coverage)>,
     mut vertices: Query<(&VertexId, &mut Conformity)>,
     mut generators_changed: MessageWriter<GeneratorsChanged>,
+    mut coverage_changed: MessageWriter<CoverageChanged>,
+    mut conformity_changed: MessageWriter<ConformityChanged>,
 ) {
     let rebuild = !metrics_changed.is_empty();
     metrics_changed.clear();
@@ -173,6 +175,22 @@ pub fn decomposition_system(
     }
     if !added.is_empty() || !removed.is_empty() {
         generators_changed.write(GeneratorsChanged { added, removed });
+        let mut facets: Vec<u32> = outcome
+            .changes
+            .iter()
+            .flat_map(|c| c.facets.iter().copied())
+            .collect();
+        facets.sort_unstable();
+        facets.dedup();
+        let mut vertices: Vec<u32> = outcome
+            .changes
+            .iter()
+            .flat_map(|c| c.vertices.iter().copied())
+            .collect();
+        vertices.sort_unstable();
+        vertices.dedup();
+        coverage_changed.write(CoverageChanged { facets });
+        conformity_changed.write(ConformityChanged { vertices });
     }
     state.seconds += start.elapsed().as_secs_f64();
     sink.send(EngineEvent::Progress {

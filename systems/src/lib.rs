@@ -20,7 +20,9 @@ pub mod world;
 
 pub use decomposition::{DecompositionBudget, DecompositionState, Generator};
 pub use events::{EngineEvent, EventSink, Phase};
-pub use messages::{GeneratorsChanged, MetricsChanged, SurfaceChanged};
+pub use messages::{
+    ConformityChanged, CoverageChanged, GeneratorsChanged, MetricsChanged, SurfaceChanged,
+};
 pub use params::{EnginePool, Params, Stage};
 pub use session::{Session, SessionError};
 pub use world::{Surface, load_surface};
@@ -51,6 +53,8 @@ pub fn init_world(world: &mut World, params: Params) {
     MessageRegistry::register_message::<SurfaceChanged>(world);
     MessageRegistry::register_message::<MetricsChanged>(world);
     MessageRegistry::register_message::<GeneratorsChanged>(world);
+    MessageRegistry::register_message::<CoverageChanged>(world);
+    MessageRegistry::register_message::<ConformityChanged>(world);
     world.init_resource::<DecompositionBudget>();
     world.init_resource::<DecompositionState>();
 }

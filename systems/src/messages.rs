@@ -21,3 +21,17 @@ pub struct GeneratorsChanged {
     /// Candidates removed.
     pub removed: Vec<u32>,
 }
+
+/// The coverage v(f) of these facets changed (one message per schedule run of the decomposition).
+#[derive(Clone, Debug, Default, PartialEq, Eq, Message)]
+pub struct CoverageChanged {
+    /// Facet ids, sorted, without repeats.
+    pub facets: Vec<u32>,
+}
+
+/// The conformity E_f(w) of these vertices may have changed.
+#[derive(Clone, Debug, Default, PartialEq, Eq, Message)]
+pub struct ConformityChanged {
+    /// Vertex ids, sorted, without repeats.
+    pub vertices: Vec<u32>,
+}
