@@ -9,7 +9,7 @@
 
 use bevy_ecs::prelude::*;
 use rectmesh::components::{Conformity, Coverage, FacetGeometry, FacetId, VertexId};
-use rectmesh::decomposition::{DecompositionInput, Greedy};
+use rectmesh::decomposition::{DecompositionInput, Greedy, StepOutcome};
 use rectmesh::metric::FacetMetric;
 use std::collections::HashMap;
 use std::time::Instant;
@@ -18,6 +18,9 @@ use crate::events::{EngineEvent, EventSink, Phase};
 use crate::messages::{ConformityChanged, CoverageChanged, GeneratorsChanged, MetricsChanged};
 use crate::params::{EnginePool, Params, Stage};
 use crate::world::{Surface, assert_dense};
+
+/// Operators applied between two progress events.
+const PROGRESS_SLICE: usize = 64;
 
 /// A placed generator: an entity per generator, with its candidate and generator facet.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Component)]
@@ -111,9 +114,10 @@ pub fn decomposition_system(
                 removed,
             });
         }
+        // The number of operators ahead is unknown.
         sink.send(EngineEvent::PhaseStarted {
             phase: Phase::Decomposition,
-            total: n,
+            total: 0,
         });
         let decomposition = params.decomposition;
         state.greedy = Some(pool.install(|| Greedy::new(&input, decomposition)));
@@ -125,8 +129,20 @@ pub fn decomposition_system(
     if greedy.converged() {
         return;
     }
-    let outcome = pool.install(|| greedy.step(&input, budget.0));
-    let counts = greedy.counts();
+    // Stepped in slices so that progress reaches the host during a long run; the result does not
+    // depend on how the budget is sliced.
+    let mut outcome = StepOutcome::default();
+    while outcome.applied < budget.0 && !greedy.converged() {
+        let slice = PROGRESS_SLICE.min(budget.0 - outcome.applied);
+        let part = pool.install(|| greedy.step(&input, slice));
+        outcome.applied += part.applied;
+        outcome.changes.extend(part.changes);
+        let c = greedy.counts();
+        sink.send(EngineEvent::Progress {
+            phase: Phase::Decomposition,
+            done: c.add + c.delete + c.relocate,
+        });
+    }
     let converged = greedy.converged();
     let coverage_now = greedy.coverage().to_vec();
     let energies = greedy.vertex_energies().to_vec();
@@ -193,10 +209,6 @@ pub fn decomposition_system(
         conformity_changed.write(ConformityChanged { vertices });
     }
     state.seconds += start.elapsed().as_secs_f64();
-    sink.send(EngineEvent::Progress {
-        phase: Phase::Decomposition,
-        done: counts.add + counts.delete + counts.relocate,
-    });
     if converged {
         let seconds = state.seconds;
         sink.send(EngineEvent::PhaseFinished {

@@ -25,7 +25,7 @@ impl Phase {
 /// What the engine tells the host.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum EngineEvent {
-    /// A phase started; `total` work items are ahead.
+    /// A phase started; `total` work items are ahead (0: unknown).
     PhaseStarted {
         /// The phase.
         phase: Phase,

@@ -25,16 +25,20 @@ pub fn spawn(events: Receiver<EngineEvent>, quiet: bool) -> JoinHandle<()> {
                 }
                 EngineEvent::Progress { done, .. } => {
                     if visible && bar.is_none() && phase_start.elapsed() > Duration::from_secs(1) {
-                        let b = ProgressBar::with_draw_target(
-                            Some(total as u64),
-                            ProgressDrawTarget::stderr(),
-                        );
-                        b.set_style(
-                            ProgressStyle::with_template(
-                                "{prefix:>8} [{bar:40}] {pos}/{len} facets, {eta} left",
+                        // A phase of unknown length (the decomposition) counts operators.
+                        let (len, template) = if total > 0 {
+                            (
+                                Some(total as u64),
+                                "{prefix:>13} [{bar:40}] {pos}/{len} facets, {eta} left",
                             )
-                            .unwrap_or_else(|_| ProgressStyle::default_bar())
-                            .progress_chars("=> "),
+                        } else {
+                            (None, "{prefix:>13} {spinner} {pos} operators applied")
+                        };
+                        let b = ProgressBar::with_draw_target(len, ProgressDrawTarget::stderr());
+                        b.set_style(
+                            ProgressStyle::with_template(template)
+                                .unwrap_or_else(|_| ProgressStyle::default_bar())
+                                .progress_chars("=> "),
                         );
                         b.set_prefix(phase_name);
                         bar = Some(b);
