@@ -402,3 +402,30 @@ mod linf {
         }
     }
 }
+
+/// Where tolerance regions are large (a fine sphere at ε = 30°: about 2,000 facets each), floods are
+/// shared through the normal-cell sandwich; every facet's metric still equals the per-facet reference
+/// bit for bit, with 1 and 2 threads.
+#[test]
+fn sandwich_shared_metrics_equal_the_reference() {
+    let one = compute_on(shape(Shape::Sphere, 20, 0.2), 30.0, 1);
+    let two = compute_on(shape(Shape::Sphere, 20, 0.2), 30.0, 2);
+    assert!(
+        one.stats.sandwich_facets > 0,
+        "the sandwich ran: {:?}",
+        one.stats
+    );
+    assert_eq!(one.metrics, two.metrics);
+    let input = one.metric_input();
+    let params = MetricParams {
+        epsilon_deg: 30.0,
+        ..MetricParams::default()
+    };
+    for f in (0..one.metrics.len()).step_by(53) {
+        assert_eq!(
+            compute_facet_metric(&input, &params, f as u32),
+            one.metrics[f],
+            "facet {f}"
+        );
+    }
+}

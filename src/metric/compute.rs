@@ -1,8 +1,10 @@
-//! Computing the metric of every facet, sharing floods where tolerance regions coincide.
+//! Computing the metric of every facet, sharing floods where tolerance regions coincide (the
+//! reuse certificate, `notes/algorithm.md` §1.2) and growing regions from a certified core where
+//! they nearly coincide (the normal-cell sandwich, §1.3).
 
 use super::largest_rect::{OrientedRect, Segment2, largest_rect};
 use super::simplify::simplify_loop;
-use super::tolerance_region::{Hot, Region, Scratch, flood};
+use super::tolerance_region::{Hot, Region, Scratch, build_core, flood, flood_from_core};
 use super::{FacetMetric, MetricParams};
 use crate::components::FacetGeometry;
 use crate::topology::{NO_FACET, Topology};
@@ -59,7 +61,13 @@ impl<'a> MetricInput<'a> {
             geometry,
             topology,
             fixed_point_scale,
-            hot: Hot::new(geometry, triangles, &topology.neighbors, fixed_point_scale),
+            hot: Hot::new(
+                positions,
+                geometry,
+                triangles,
+                &topology.neighbors,
+                fixed_point_scale,
+            ),
         }
     }
 }
@@ -75,7 +83,14 @@ pub struct MetricStats {
     pub facets_visited: usize,
     /// Facets whose rectangle search failed and fell back to the facet's own triangle.
     pub fallbacks: usize,
+    /// Facets whose region was grown from a certified core (normal-cell sandwich,
+    /// `notes/algorithm.md` §1.3) instead of being flooded from scratch.
+    pub sandwich_facets: usize,
 }
+
+/// Regions of at least this many facets seed a sandwich cell: building the core costs about
+/// |B(f)|, so small regions, with few followers, are not worth it.
+const SANDWICH_MIN_REGION: usize = 512;
 
 /// The metric of one facet, computed from scratch: the reference every shared path must equal.
 pub fn compute_facet_metric(input: &MetricInput<'_>, params: &MetricParams, f: u32) -> FacetMetric {
@@ -126,13 +141,15 @@ pub fn compute_metrics(
     let cos_eps = params.cos_epsilon();
     // Facets are processed and claimed by rank (`Hot`, for locality); `by_rank` is scattered to
     // `out` at the end. owner[g]: UNCLAIMED, g itself (it floods its own region) or the facet whose
-    // flood certified it, all ranks.
+    // flood certified it, or FOLLOWER (grown from a sandwich core), all ranks.
     const UNCLAIMED: u32 = NO_FACET;
+    const FOLLOWER: u32 = NO_FACET - 1;
     let owner: Vec<AtomicU32> = (0..n).map(|_| AtomicU32::new(UNCLAIMED)).collect();
     let done = AtomicUsize::new(0);
     let floods = AtomicUsize::new(0);
     let visited = AtomicUsize::new(0);
     let fallbacks = AtomicUsize::new(0);
+    let sandwiched = AtomicUsize::new(0);
     let tick = |k: usize| {
         let before = done.fetch_add(k, Ordering::Relaxed);
         if (before + k) / 4096 != before / 4096 || before + k == n {
@@ -141,15 +158,18 @@ pub fn compute_metrics(
     };
 
     // Phase A: every facet not yet certified by someone else floods its own region and computes its
-    // own metric; the region's certified members are claimed for phase B.
+    // own metric; the region's certified members are claimed for phase B. A large region then seeds
+    // a sandwich cell: its unclaimed followers get B exactly from the core plus a band and compute
+    // their metrics at once (their results go to `followers`, as they may lie in other chunks).
     let scratches = ScratchPool::new(input);
     let mut by_rank = vec![FacetMetric::default(); n];
-    let shared_regions: Vec<(u32, Region)> = by_rank
+    let per_chunk: Vec<ChunkResult> = by_rank
         .par_chunks_mut(CHUNK)
         .enumerate()
-        .flat_map_iter(|(chunk_index, chunk)| {
+        .map(|(chunk_index, chunk)| {
             let mut scratch = scratches.take();
             let mut regions = Vec::new();
+            let mut followers = Vec::new();
             for (offset, slot) in chunk.iter_mut().enumerate() {
                 let f = (chunk_index * CHUNK + offset) as u32;
                 if owner[f as usize]
@@ -186,14 +206,55 @@ pub fn compute_metrics(
                         claimed += 1;
                     }
                 }
+                let seeds_cell = region.members.len() >= SANDWICH_MIN_REGION;
                 if claimed > 0 {
                     regions.push((f, region));
                 }
+                let core = if seeds_cell {
+                    build_core(input, cos_eps, f, &mut scratch)
+                } else {
+                    None
+                };
+                let Some(core) = core else {
+                    continue;
+                };
+                visited.fetch_add(core.members.len(), Ordering::Relaxed);
+                for &g in &core.members {
+                    if g == f
+                        || normals[g as usize].dot(nf) < core.follower_cos
+                        || owner[g as usize]
+                            .compare_exchange(
+                                UNCLAIMED,
+                                FOLLOWER,
+                                Ordering::AcqRel,
+                                Ordering::Acquire,
+                            )
+                            .is_err()
+                    {
+                        continue;
+                    }
+                    let region = flood_from_core(input, cos_eps, g, &core, &mut scratch);
+                    visited.fetch_add(region.members.len(), Ordering::Relaxed);
+                    let mut shared = SharedSegments::new(&region, input);
+                    let (metric, fell_back) =
+                        metric_of_member(input, params, &region, &mut shared, g, &mut scratch);
+                    fallbacks.fetch_add(fell_back as usize, Ordering::Relaxed);
+                    sandwiched.fetch_add(1, Ordering::Relaxed);
+                    followers.push((g, metric));
+                    tick(1);
+                }
             }
             scratches.give_back(scratch);
-            regions
+            (regions, followers)
         })
         .collect();
+    let mut shared_regions: Vec<(u32, Region)> = Vec::new();
+    for (regions, followers) in per_chunk {
+        shared_regions.extend(regions);
+        for (g, metric) in followers {
+            by_rank[g as usize] = metric;
+        }
+    }
 
     // Phase B: the certified members of each shared region, which takes B from the flood.
     let owner: Vec<u32> = owner.into_iter().map(AtomicU32::into_inner).collect();
@@ -256,8 +317,13 @@ pub fn compute_metrics(
         shared_facets,
         facets_visited: visited.into_inner(),
         fallbacks: fallbacks.into_inner(),
+        sandwich_facets: sandwiched.into_inner(),
     }
 }
+
+/// What a phase-A work item returns: its regions with certified members claimed for phase B, and
+/// the metrics of the sandwich followers it computed (by rank).
+type ChunkResult = (Vec<(u32, Region)>, Vec<(u32, FacetMetric)>);
 
 /// Facets per parallel work item.
 const CHUNK: usize = 256;
@@ -409,7 +475,8 @@ fn rectangle_of_member(
     }
     // The region search failed (q on an obstacle of an overlapping sheet, say): the facet's own
     // projected triangle always contains its centroid.
-    let t = input.hot.triangles[g as usize].map(|v| region.project(input.positions[v as usize]));
+    let t = input.hot.triangles[g as usize]
+        .map(|v| region.project(input.hot.vertex_positions[v as usize]));
     let own = [t.to_vec()];
     let rect = largest_rect(&segments_of(&own), q, &params.search).unwrap_or(OrientedRect {
         center: q,
@@ -493,6 +560,21 @@ fn covering_set_corners(
     };
     let targets = metric.corner_points();
     let mut best = [(f64::INFINITY, f64::INFINITY, u32::MAX); 4];
+    // Exact pre-filter of corner candidates. With D = p − Γ, s = D·u/‖u‖², t = D·v/‖v‖², the
+    // exact d∞(Γ + σu + τv, p) is max(|s − σ − τ u·v/‖u‖²|, |t − τ − σ u·v/‖v‖²|) up to rounding.
+    // u ⟂ v to rounding, and every other rounding (of the corner point, the differences, the dots, the
+    // divisions and of s, t themselves) is below ~10 ulp of (|p|₁ + |Γ|₁ + |u|₁ + |v|₁)/‖v‖, so
+    // `lower` = max(|s − σ|, |t − τ|) − tol with the generous tol below is a lower bound of the
+    // computed d∞. A vertex whose bound exceeds a corner's best d∞ cannot win that corner (the
+    // order compares d∞ first), so skipping its exact evaluation changes nothing. NaN or infinite
+    // bounds never skip.
+    let (inv_uu, inv_vv) = (1.0 / uu, 1.0 / vv);
+    let norm1 = |x: DVec3| x.abs().element_sum();
+    let inv_v = 1.0 / vv.sqrt();
+    // The u·v terms are ≲ 1e-16·max(1, ‖u‖/‖v‖), hence the aspect term.
+    let tol0 = 1e-12 * (norm1(center) + norm1(u) + norm1(v) + uu.sqrt()) * inv_v + 1e-9;
+    let tol1 = 1e-12 * inv_v;
+    const SIGNS: [(f64, f64); 4] = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)];
     scratch.next_inner_epoch();
     let epoch = scratch.inner_epoch;
     let mut set = Vec::new();
@@ -508,12 +590,24 @@ fn covering_set_corners(
                 continue;
             }
             scratch.vertex_stamp[vertex as usize] = epoch;
-            let p = input.positions[vertex as usize];
+            let p = input.hot.vertex_positions[vertex as usize];
+            let dp = p - center;
+            let (ps, pt) = (dp.dot(u) * inv_uu, dp.dot(v) * inv_vv);
+            let tol = tol0 + tol1 * norm1(p);
             for (k, t) in targets.iter().enumerate() {
+                let (sigma, tau) = SIGNS[k];
+                let lower = (ps - sigma).abs().max((pt - tau).abs()) - tol;
+                if lower > best[k].0 {
+                    continue;
+                }
                 // d∞(t, p), as `FacetMetric::linf_between`.
                 let d = p - *t;
                 let linf = (d.dot(u).abs() / uu).max(d.dot(v).abs() / vv);
-                let cand = (linf, t.distance_squared(p), vertex);
+                let cand = (
+                    linf,
+                    t.distance_squared(p),
+                    input.hot.vertex_ids[vertex as usize],
+                );
                 if cand < best[k] {
                     best[k] = cand;
                 }

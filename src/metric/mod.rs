@@ -13,6 +13,13 @@
 //! quantity is computed from the region *as a set* (exact, order-free sums; canonical boundary loops;
 //! a canonical projection origin), so the result is bit-identical whatever the thread count, the
 //! processing order or whether the region was shared.
+//!
+//! On smooth surfaces, where the certificate rarely applies, a large region B(f) also seeds a
+//! normal-cell sandwich (§1.3): the facets g within δ_c = ε/8 of n_f inside the certified core
+//! C⁻ ⊆ B(g) get B(g) exactly by growing the core through a thin band with g's own predicate, which
+//! visits the core's rim and the band instead of all of B(g). `tests/metric.rs` checks that such
+//! shared metrics equal the per-facet reference bit for bit (when this scheme landed, the metrics of
+//! rocker-arm, fandisk, elephant and amo hashed identically to the plain floods' as well).
 
 mod compute;
 pub mod largest_rect;

@@ -40,12 +40,20 @@ pub(crate) struct Hot {
     pub(crate) weights: Vec<[i64; 3]>,
     /// Edge neighbours by rank, as ranks (same corner order as the topology; `NO_FACET` kept).
     pub(crate) neighbors: Vec<[u32; 3]>,
-    /// Corner vertices (intake vertex ids) by rank.
+    /// Corner vertices by rank, as *vertex ranks*: vertices are numbered in order of first
+    /// appearance in the facets' locality order, so that a flood's vertices are also close in
+    /// memory. Vertex ranks only group and index vertices; every id-dependent choice (corner ties,
+    /// the reported corners) uses the intake id `vertex_ids`.
     pub(crate) triangles: Vec<[u32; 3]>,
+    /// Vertex positions by vertex rank (exact copies).
+    pub(crate) vertex_positions: Vec<DVec3>,
+    /// `vertex_ids[v]`: the intake vertex id of vertex rank v.
+    pub(crate) vertex_ids: Vec<u32>,
 }
 
 impl Hot {
     pub(crate) fn new(
+        positions: &[DVec3],
         geometry: &[crate::components::FacetGeometry],
         triangles: &[[u32; 3]],
         neighbors: &[[u32; 3]],
@@ -83,6 +91,21 @@ impl Hot {
             rank[f as usize] = r as u32;
         }
         let by_rank = |f: &u32| &geometry[*f as usize];
+        let mut vertex_rank = vec![NO_FACET; positions.len()];
+        let mut vertex_ids = Vec::with_capacity(positions.len());
+        let ranked_triangles: Vec<[u32; 3]> = perm
+            .iter()
+            .map(|&f| {
+                triangles[f as usize].map(|v| {
+                    if vertex_rank[v as usize] == NO_FACET {
+                        vertex_rank[v as usize] = vertex_ids.len() as u32;
+                        vertex_ids.push(v);
+                    }
+                    vertex_rank[v as usize]
+                })
+            })
+            .collect();
+        let vertex_positions = vertex_ids.iter().map(|&v| positions[v as usize]).collect();
         Hot {
             normals: perm.iter().map(|f| by_rank(f).normal).collect(),
             centroids: perm.iter().map(|f| by_rank(f).centroid).collect(),
@@ -105,7 +128,9 @@ impl Hot {
                     })
                 })
                 .collect(),
-            triangles: perm.iter().map(|&f| triangles[f as usize]).collect(),
+            triangles: ranked_triangles,
+            vertex_positions,
+            vertex_ids,
             rank,
             perm,
         }
@@ -129,7 +154,8 @@ pub(crate) struct Scratch {
     stamp: Vec<u32>,
     epoch: u32,
     stack: Vec<u32>,
-    /// Boundary edges (key = 3·facet + corner, from, to) of the last flood.
+    /// Boundary edges (key = 3·intake facet id + corner, from, to as vertex ranks) of the last
+    /// flood.
     edges: Vec<(u32, u32, u32)>,
     /// A second stamp array for floods nested inside a region (the covering set).
     pub(crate) inner_stamp: Vec<u32>,
@@ -137,6 +163,11 @@ pub(crate) struct Scratch {
     pub(crate) inner_stack: Vec<u32>,
     /// Per-vertex stamps: each vertex of a covering set is examined once per corner search.
     pub(crate) vertex_stamp: Vec<u32>,
+    /// Membership of the current certified core C⁻ ([`Core`]), and whether the current region is
+    /// the core plus the `stamp`-marked band ([`flood_from_core`]) rather than `stamp` alone.
+    core_stamp: Vec<u32>,
+    core_epoch: u32,
+    core_on: bool,
 }
 
 impl Scratch {
@@ -150,10 +181,15 @@ impl Scratch {
             inner_epoch: 0,
             inner_stack: Vec::new(),
             vertex_stamp: vec![0; vertices],
+            core_stamp: vec![0; facets],
+            core_epoch: 0,
+            core_on: false,
         }
     }
 
+    /// Starts a new region marked by `stamp` alone.
     fn next_epoch(&mut self) {
+        self.core_on = false;
         self.epoch = self.epoch.wrapping_add(1);
         if self.epoch == 0 {
             self.stamp.fill(0);
@@ -174,6 +210,7 @@ impl Scratch {
     /// Whether `g` belongs to the region most recently flooded or marked in this scratch.
     pub(crate) fn in_region(&self, g: u32) -> bool {
         self.stamp[g as usize] == self.epoch
+            || (self.core_on && self.core_stamp[g as usize] == self.core_epoch)
     }
 
     /// Marks `members` as the current region (for a region flooded by another thread).
@@ -281,7 +318,20 @@ pub(crate) fn flood(
     };
     let delta = (eps - m_in).min(m_out - eps) - CERTIFICATE_MARGIN;
     let certified_cos = if delta > 0.0 { delta.cos() } else { 2.0 };
+    summarise(input, nf, members, acc, smallest, certified_cos, scratch)
+}
 
+/// The region data derived from B as a set: n̄ from the exact fixed-point sum `acc` (n_f if the sum
+/// vanishes), the frame, the canonical origin and the boundary loops from `scratch.edges`.
+fn summarise(
+    input: &MetricInput<'_>,
+    nf: DVec3,
+    members: Vec<u32>,
+    acc: [i128; 3],
+    smallest: u32,
+    certified_cos: f64,
+    scratch: &mut Scratch,
+) -> Region {
     // n̄ = normalize(Σ_{h ∈ B} |h| n_h), summed exactly in 2⁻ᵏ fixed point, hence independent of
     // the members' order; n_f if the sum vanishes.
     let sum = DVec3::new(acc[0] as f64, acc[1] as f64, acc[2] as f64);
@@ -303,6 +353,180 @@ pub(crate) fn flood(
     region
 }
 
+/// Width of a sandwich cell relative to ε: followers are within δ_c = ε / `CELL_FRACTION` of the
+/// seed's normal. `notes/algorithm.md` §1.3 suggests δ = ε/16; on `amo.off` ε/8 visits fewer facets
+/// (82M instead of 106M; 383M without the sandwich), as more followers share each core.
+const CELL_FRACTION: f64 = 8.0;
+
+/// Angular margin (radians) of the core inclusion C⁻ ⊆ B(g): far above the rounding of the dot
+/// products and cosines involved (≲ 1e-12 rad for ε ≥ [`MIN_SANDWICH_EPS`]), negligible for sharing.
+const CORE_MARGIN: f64 = 1e-6;
+
+/// Below this ε (radians) no sandwich cells are built: the margin would dominate.
+const MIN_SANDWICH_EPS: f64 = 1e-3;
+
+/// A certified core for the normal-cell sandwich (`notes/algorithm.md` §1.3), around a seed f:
+/// C⁻ is the component of f in {h : n_h · n_f ≥ cos(ε − δ_c − μ)} (μ = [`CORE_MARGIN`]), and the
+/// *followers* are the g ∈ C⁻ with n_g · n_f ≥ cos δ_c.
+///
+/// **Lemma.** For a follower g, C⁻ ⊆ B(g). *Proof.* For h ∈ C⁻, ∠(n_h, n_g) ≤ ∠(n_h, n_f) +
+/// ∠(n_f, n_g) ≤ ε − μ (up to rounding ≪ μ; the normals are unit, as [`FacetGeometry`] makes
+/// them and the certificate of §1.2 assumes), so n_h · n_g ≥ cos ε holds in floating point:
+/// C⁻ ⊆ P_g. C⁻ is connected and contains g, hence lies in g's component B(g). ∎
+///
+/// So B(g) is exactly the union of C⁻ and the facets reached from C⁻ through non-core facets
+/// satisfying g's predicate ([`flood_from_core`]): only the rim of C⁻ and the band B(g) \ C⁻ are
+/// visited, and the core's normal sum and smallest id are reused. (No outer flood C⁺ is needed:
+/// the band flood stops by itself at g's predicate.)
+///
+/// [`FacetGeometry`]: crate::components::FacetGeometry
+#[derive(Clone, Debug)]
+pub(crate) struct Core {
+    /// C⁻ (ranks, flood order).
+    pub(crate) members: Vec<u32>,
+    /// Followers satisfy n_g · n_f ≥ `follower_cos` (and g ∈ C⁻).
+    pub(crate) follower_cos: f64,
+    /// Core members with an edge whose other side is missing or outside C⁻.
+    rim: Vec<u32>,
+    /// Σ over C⁻ of the fixed-point terms.
+    acc: [i128; 3],
+    /// The smallest intake id in C⁻.
+    smallest: u32,
+}
+
+/// Builds the core C⁻ of the cell seeded at `f` into `scratch` (its membership stays marked until the
+/// next call), or `None` when ε is too small for the margin. A pure function of the mesh, ε and f.
+pub(crate) fn build_core(
+    input: &MetricInput<'_>,
+    cos_eps: f64,
+    f: u32,
+    scratch: &mut Scratch,
+) -> Option<Core> {
+    let eps = cos_eps.clamp(-1.0, 1.0).acos();
+    if eps.is_nan() || eps < MIN_SANDWICH_EPS {
+        return None;
+    }
+    let delta_c = eps / CELL_FRACTION;
+    let core_cos = (eps - delta_c - CORE_MARGIN).cos();
+    let hot = &input.hot;
+    let normals = &hot.normals[..];
+    let neighbors = &hot.neighbors[..];
+    let nf = normals[f as usize];
+    scratch.core_on = false;
+    scratch.core_epoch = scratch.core_epoch.wrapping_add(1);
+    if scratch.core_epoch == 0 {
+        scratch.core_stamp.fill(0);
+        scratch.core_epoch = 1;
+    }
+    let epoch = scratch.core_epoch;
+    let stamp = &mut scratch.core_stamp;
+    let mut members = Vec::new();
+    let mut acc = [0i128; 3];
+    let mut smallest = hot.perm[f as usize];
+    // f itself is always in its core: n_f · n_f rounds to 1 ≥ core_cos.
+    stamp[f as usize] = epoch;
+    scratch.stack.clear();
+    scratch.stack.push(f);
+    while let Some(h) = scratch.stack.pop() {
+        members.push(h);
+        smallest = smallest.min(hot.perm[h as usize]);
+        for (a, x) in acc.iter_mut().zip(hot.weights[h as usize]) {
+            *a += i128::from(x);
+        }
+        for &k in &neighbors[h as usize] {
+            if k != NO_FACET
+                && stamp[k as usize] != epoch
+                && normals[k as usize].dot(nf) >= core_cos
+            {
+                stamp[k as usize] = epoch;
+                scratch.stack.push(k);
+            }
+        }
+    }
+    let rim = members
+        .iter()
+        .copied()
+        .filter(|&h| {
+            neighbors[h as usize]
+                .iter()
+                .any(|&k| k == NO_FACET || stamp[k as usize] != epoch)
+        })
+        .collect();
+    Some(Core {
+        members,
+        follower_cos: delta_c.cos(),
+        rim,
+        acc,
+        smallest,
+    })
+}
+
+/// B(g) for a follower g of `core` (the core most recently built in `scratch`), grown from the core
+/// through the band with g's own predicate (`notes/algorithm.md` §1.3); `scratch` then marks
+/// C⁻ ∪ band as the region. Equal to [`flood`] of g as a set, hence in n̄ (exact sum: core sum +
+/// band terms), smallest id, origin, frame and boundary loops (every boundary edge of B(g) has its
+/// inner facet in the rim or the band, and its outer side missing or rejected by g's predicate).
+///
+/// `members` holds only the band B(g) \ C⁻, and no certificate is computed (`certified_cos` = 2):
+/// such a region is never shared.
+pub(crate) fn flood_from_core(
+    input: &MetricInput<'_>,
+    cos_eps: f64,
+    g: u32,
+    core: &Core,
+    scratch: &mut Scratch,
+) -> Region {
+    let hot = &input.hot;
+    let normals = &hot.normals[..];
+    let neighbors = &hot.neighbors[..];
+    let tris = &hot.triangles[..];
+    let perm = &hot.perm[..];
+    let ng = normals[g as usize];
+    scratch.next_epoch();
+    scratch.core_on = true;
+    let (epoch, core_epoch) = (scratch.epoch, scratch.core_epoch);
+    let mut band = Vec::new();
+    let mut acc = core.acc;
+    let mut smallest = core.smallest;
+    scratch.edges.clear();
+    scratch.stack.clear();
+    let mut rim = core.rim.iter();
+    loop {
+        // The rim facets (already counted in the core sums) first, then the band facets.
+        let h = if let Some(&h) = rim.next() {
+            h
+        } else if let Some(h) = scratch.stack.pop() {
+            band.push(h);
+            smallest = smallest.min(perm[h as usize]);
+            for (a, x) in acc.iter_mut().zip(hot.weights[h as usize]) {
+                *a += i128::from(x);
+            }
+            h
+        } else {
+            break;
+        };
+        for (i, &k) in neighbors[h as usize].iter().enumerate() {
+            if k != NO_FACET {
+                if scratch.core_stamp[k as usize] == core_epoch
+                    || scratch.stamp[k as usize] == epoch
+                {
+                    continue;
+                }
+                if normals[k as usize].dot(ng) >= cos_eps {
+                    scratch.stamp[k as usize] = epoch;
+                    scratch.stack.push(k);
+                    continue;
+                }
+            }
+            let t = tris[h as usize];
+            scratch
+                .edges
+                .push((3 * perm[h as usize] + i as u32, t[i], t[(i + 1) % 3]));
+        }
+    }
+    summarise(input, ng, band, acc, smallest, 2.0, scratch)
+}
+
 /// A right-handed orthonormal basis (e1, e2) of the plane ⟂ n, a continuous function of n except at
 /// n.z = −0 (Duff et al. 2017, "Building an orthonormal basis, revisited").
 pub(crate) fn orthonormal_frame(n: DVec3) -> (DVec3, DVec3) {
@@ -317,7 +541,9 @@ pub(crate) fn orthonormal_frame(n: DVec3) -> (DVec3, DVec3) {
 /// The boundary edges of B (edges whose other side is outside B or missing), chained into closed loops
 /// and projected. Canonical: edges are keyed by (facet, corner); each loop starts at its smallest key,
 /// loops are sorted by it, and at pinch vertices the continuation with the smallest key is taken. The
-/// result depends on B as a set only. `edges` are the boundary edges (key, from, to) in any order.
+/// result depends on B as a set only. `edges` are the boundary edges (key, from, to) in any order;
+/// `from`/`to` are vertex ranks ([`Hot::triangles`]), which only identify vertices (edges leaving a
+/// vertex are still taken in key order), so the loops are those of the intake ids.
 fn boundary_loops(
     input: &MetricInput<'_>,
     region: &Region,
@@ -338,7 +564,7 @@ fn boundary_loops(
         loop {
             used[e] = true;
             let (_, from, to) = edges[e];
-            points.push(region.project(input.positions[from as usize]));
+            points.push(region.project(input.hot.vertex_positions[from as usize]));
             let lo = by_from.partition_point(|&(v, _)| v < to);
             let next = by_from[lo..]
                 .iter()
