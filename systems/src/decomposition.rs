@@ -123,7 +123,12 @@ pub fn decomposition_system(
         state.greedy = Some(pool.install(|| Greedy::new(&input, decomposition)));
         coverage.iter_mut().for_each(|c| c.0 = 0);
     }
-    let Some(greedy) = state.greedy.as_mut() else {
+    let DecompositionState {
+        greedy,
+        entities,
+        seconds,
+    } = &mut *state;
+    let Some(greedy) = greedy.as_mut() else {
         return;
     };
     if greedy.converged() {
@@ -144,14 +149,7 @@ pub fn decomposition_system(
         });
     }
     let converged = greedy.converged();
-    let coverage_now = greedy.coverage().to_vec();
-    let energies = greedy.vertex_energies().to_vec();
-    let candidates: Vec<u32> = outcome
-        .changes
-        .iter()
-        .flat_map(|c| c.added)
-        .map(|a| greedy.candidates().list[a as usize].facet)
-        .collect();
+    let (coverage_now, energies) = (greedy.coverage(), greedy.vertex_energies());
 
     let nv = surface.mesh.vertex_count();
     let mut vchunks = vertices
@@ -161,7 +159,7 @@ pub fn decomposition_system(
     assert_dense(vids, nv);
     let mut added = Vec::new();
     let mut removed = Vec::new();
-    let mut facet_of_added = candidates.into_iter();
+
     for change in &outcome.changes {
         for &f in &change.facets {
             coverage[f as usize].0 = coverage_now[f as usize];
@@ -170,50 +168,44 @@ pub fn decomposition_system(
             conformity[w as usize].0 = energies[w as usize];
         }
         if let Some(r) = change.removed {
-            if let Some(e) = state.entities.remove(&r) {
+            if let Some(e) = entities.remove(&r) {
                 commands.entity(e).despawn();
             }
             removed.push(r);
         }
         if let Some(a) = change.added {
-            let facet = facet_of_added
-                .next()
-                .expect("one facet per added candidate");
+            let facet = greedy.candidates().list[a as usize].facet;
             let e = commands
                 .spawn(Generator {
                     candidate: a,
                     facet,
                 })
                 .id();
-            state.entities.insert(a, e);
+            entities.insert(a, e);
             added.push(a);
         }
     }
     if !added.is_empty() || !removed.is_empty() {
         generators_changed.write(GeneratorsChanged { added, removed });
-        let mut facets: Vec<u32> = outcome
-            .changes
-            .iter()
-            .flat_map(|c| c.facets.iter().copied())
-            .collect();
-        facets.sort_unstable();
-        facets.dedup();
-        let mut vertices: Vec<u32> = outcome
-            .changes
-            .iter()
-            .flat_map(|c| c.vertices.iter().copied())
-            .collect();
-        vertices.sort_unstable();
-        vertices.dedup();
+        let facets = sorted_union(outcome.changes.iter().map(|c| &c.facets[..]));
+        let vertices = sorted_union(outcome.changes.iter().map(|c| &c.vertices[..]));
         coverage_changed.write(CoverageChanged { facets });
         conformity_changed.write(ConformityChanged { vertices });
     }
-    state.seconds += start.elapsed().as_secs_f64();
+    *seconds += start.elapsed().as_secs_f64();
     if converged {
-        let seconds = state.seconds;
+        let seconds = *seconds;
         sink.send(EngineEvent::PhaseFinished {
             phase: Phase::Decomposition,
             seconds,
         });
     }
+}
+
+/// The sorted union of id lists, without repeats.
+fn sorted_union<'a>(lists: impl Iterator<Item = &'a [u32]>) -> Vec<u32> {
+    let mut all: Vec<u32> = lists.flatten().copied().collect();
+    all.sort_unstable();
+    all.dedup();
+    all
 }
