@@ -150,6 +150,7 @@ pub struct MetricSummary {
     pub area_in_facets: Distribution,
     pub floods: usize,
     pub shared_facets: usize,
+    pub sandwich_facets: usize,
     pub facets_visited: usize,
     pub fallbacks: usize,
 }
@@ -163,6 +164,7 @@ impl MetricSummary {
             ),
             floods: stats.floods,
             shared_facets: stats.shared_facets,
+            sandwich_facets: stats.sandwich_facets,
             facets_visited: stats.facets_visited,
             fallbacks: stats.fallbacks,
         }
