@@ -14,7 +14,7 @@ use std::process::ExitCode;
 const EXAMPLES: &str = "\
 Examples:
   rectmesh                                   remesh the built-in CAD-like part into ./rectmesh-out/
-    rectmesh remesh part.obj --until metric --report report.json --metric-csv metric.csv
+  rectmesh remesh part.obj --until metric --report report.json --metric-csv metric.csv
   rectmesh remesh part.obj --until decomposition --alpha 0.5 --energy-csv energy.csv
   rectmesh remesh scan.ply --until metric --epsilon 10 --smooth-normals --threads 2
   rectmesh shape torus --resolution 48 -o torus.off
