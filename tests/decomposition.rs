@@ -345,3 +345,51 @@ fn real_meshes_converge() {
         }
     }
 }
+
+/// The experimental lazy re-costing ends exactly locally optimal, with exact energies, and does not
+/// depend on the budget or the thread count either.
+#[test]
+fn lazy_recosting_ends_locally_optimal() {
+    use rectmesh::decomposition::Recosting;
+    let p = prepared(shape(Shape::Torus, 18, 0.3), 15.0);
+    let input = p.input();
+    let lazy = DecompositionParams {
+        recosting: Recosting::Lazy,
+        ..params(0.5)
+    };
+    let run = |budget: usize, threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut g = Greedy::new(&input, lazy);
+            while !g.converged() {
+                g.step(&input, budget);
+            }
+            g
+        })
+    };
+    let g = run(usize::MAX, 2);
+    let other = run(5, 1);
+    assert_eq!(g.generators(), other.generators());
+    assert_eq!(g.log(), other.log());
+    let mut previous = f64::INFINITY;
+    for entry in g.log() {
+        let e = entry.coverage_energy as f64 + 0.5 * entry.conformity_energy;
+        assert!(
+            entry.delta < 0.0 && e < previous + 1e-9,
+            "{:?}",
+            entry.operator
+        );
+        previous = e;
+    }
+    let (ev, ef) = energy_from_scratch(&input, g.candidates(), &g.params().energy, &g.generators());
+    assert_eq!(ev, g.coverage_energy());
+    assert!((ef - g.conformity_energy()).abs() <= 1e-9 * ef.max(1.0));
+    let (op, cost) = g.best_operator_exhaustive(&input).unwrap();
+    assert!(
+        cost >= -1e-9 * g.energy().max(1.0),
+        "{op:?} would still lower E by {cost}"
+    );
+}

@@ -31,6 +31,23 @@ pub struct DecompositionParams {
     pub relocate_fraction: f64,
     /// Seed of the relocation samples.
     pub seed: u64,
+    /// When dirty operators are re-costed. Default [`Recosting::Eager`].
+    pub recosting: Recosting,
+}
+
+/// When the operators an application made dirty are re-costed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Recosting {
+    /// Right after each application, before the next pop (the paper's semantics: every key in the
+    /// queue is exact, so the operator applied is always the cheapest one).
+    #[default]
+    Eager,
+    /// Marked stale and re-evaluated when they reach the top of the queue, with a sweep that
+    /// re-evaluates every feasible operator before convergence is declared (`notes/algorithm.md`
+    /// §3.6). The end state is exactly locally optimal, but an operator whose cost dropped can stay
+    /// buried under its stale key for a while, so the order of applications, and hence the result,
+    /// can differ from eager mode: experimental, for measurement.
+    Lazy,
 }
 
 impl Default for DecompositionParams {
@@ -39,6 +56,7 @@ impl Default for DecompositionParams {
             energy: EnergyParams::default(),
             relocate_fraction: 0.2,
             seed: 1,
+            recosting: Recosting::Eager,
         }
     }
 }
@@ -149,6 +167,8 @@ struct Entry {
     key: f64,
     op: Operator,
     versions: (u32, u32),
+    /// The application count when the key was computed (lazy mode's staleness test).
+    pushed_at: u64,
 }
 
 impl Entry {
@@ -288,6 +308,12 @@ pub struct Greedy {
     counts: OperatorCounts,
     converged: bool,
     recosted: usize,
+    /// Applications so far.
+    clock: u64,
+    /// Lazy mode: the application after which each candidate's operators were last made dirty.
+    dirty_since: Vec<u64>,
+    /// Lazy mode: every feasible operator was re-evaluated since the last application.
+    swept: bool,
 }
 
 impl Greedy {
@@ -317,6 +343,9 @@ impl Greedy {
             counts: OperatorCounts::default(),
             converged: false,
             recosted: 0,
+            clock: 0,
+            dirty_since: vec![0; nc],
+            swept: false,
             candidates,
         };
         let all: Vec<Operator> = (0..nc as u32).map(Operator::Add).collect();
@@ -542,7 +571,12 @@ impl Greedy {
                         self.version[b as usize]
                     },
                 );
-                self.heap.push(Entry { key, op, versions });
+                self.heap.push(Entry {
+                    key,
+                    op,
+                    versions,
+                    pushed_at: self.clock,
+                });
             }
         }
     }
@@ -666,6 +700,12 @@ impl Greedy {
         }
         dirty.sort_unstable();
         dirty.dedup();
+        if self.params.recosting == Recosting::Lazy {
+            for &o in &dirty {
+                self.dirty_since[o as usize] = self.clock;
+            }
+            return self.new_operators(change);
+        }
         for &o in &dirty {
             self.version[o as usize] = self.version[o as usize].wrapping_add(1);
         }
@@ -706,12 +746,27 @@ impl Greedy {
             if !self.is_current(&entry) {
                 continue;
             }
+            if self.is_stale(&entry) {
+                self.recost(input, &[entry.op]);
+                continue;
+            }
             let tau = 1e-9 * self.energy().max(1.0);
             if entry.key >= -tau {
+                if self.params.recosting == Recosting::Lazy && !self.swept {
+                    // Nothing stale lowers E: re-evaluate everything before stopping.
+                    self.swept = true;
+                    self.version.iter_mut().for_each(|v| *v = v.wrapping_add(1));
+                    self.heap.clear();
+                    let ops = self.all_operators();
+                    self.recost(input, &ops);
+                    continue;
+                }
                 self.heap.push(entry);
                 self.converged = true;
                 break;
             }
+            self.clock += 1;
+            self.swept = false;
             let change = self.apply(input, entry.op, &mut scratch);
             match entry.op {
                 Operator::Add(_) => self.counts.add += 1,
@@ -738,6 +793,55 @@ impl Greedy {
         outcome
     }
 
+    /// The operators an application made feasible (lazy mode pushes only these at once).
+    fn new_operators(&self, change: &Change) -> Vec<Operator> {
+        let mut ops = Vec::new();
+        if let Some(a) = change.added {
+            ops.push(Operator::Delete(a));
+            ops.extend(
+                self.targets[a as usize]
+                    .iter()
+                    .map(|&t| Operator::Relocate(a, t)),
+            );
+        }
+        if let Some(r) = change.removed {
+            ops.push(Operator::Add(r));
+            ops.extend(
+                self.sources[r as usize]
+                    .iter()
+                    .map(|&p| Operator::Relocate(p, r)),
+            );
+        }
+        ops
+    }
+
+    /// Lazy mode: whether the entry's key predates a change that can alter its cost.
+    fn is_stale(&self, e: &Entry) -> bool {
+        let (a, b) = e.op.ids();
+        self.params.recosting == Recosting::Lazy
+            && (self.dirty_since[a as usize] > e.pushed_at
+                || (b != u32::MAX && self.dirty_since[b as usize] > e.pushed_at))
+    }
+
+    /// Every feasible operator.
+    fn all_operators(&self) -> Vec<Operator> {
+        let mut ops = Vec::new();
+        for c in 0..self.placed.len() as u32 {
+            if self.placed[c as usize] {
+                ops.push(Operator::Delete(c));
+                ops.extend(
+                    self.targets[c as usize]
+                        .iter()
+                        .filter(|&&t| !self.placed[t as usize])
+                        .map(|&t| Operator::Relocate(c, t)),
+                );
+            } else {
+                ops.push(Operator::Add(c));
+            }
+        }
+        ops
+    }
+
     /// Drops stale entries from the heap.
     fn compact(&mut self) {
         let heap = std::mem::take(&mut self.heap);
@@ -757,20 +861,7 @@ impl Greedy {
         &self,
         input: &DecompositionInput<'_>,
     ) -> Option<(Operator, f64)> {
-        let mut ops: Vec<Operator> = Vec::new();
-        for c in 0..self.placed.len() as u32 {
-            if self.placed[c as usize] {
-                ops.push(Operator::Delete(c));
-                ops.extend(
-                    self.targets[c as usize]
-                        .iter()
-                        .filter(|&&t| !self.placed[t as usize])
-                        .map(|&t| Operator::Relocate(c, t)),
-                );
-            } else {
-                ops.push(Operator::Add(c));
-            }
-        }
+        let ops = self.all_operators();
         let mut scratch = FloodScratch::new(input.geometry.len(), input.positions.len());
         ops.into_iter()
             .map(|op| {

@@ -12,6 +12,6 @@ pub mod greedy;
 pub use candidates::{Candidate, Candidates, DecompositionInput};
 pub use energy::{EnergyParams, Isolation};
 pub use greedy::{
-    Change, Cost, DecompositionParams, Greedy, LogEntry, Operator, OperatorCounts, StepOutcome,
-    energy_from_scratch,
+    Change, Cost, DecompositionParams, Greedy, LogEntry, Operator, OperatorCounts, Recosting,
+    StepOutcome, energy_from_scratch,
 };

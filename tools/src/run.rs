@@ -261,6 +261,7 @@ fn decomposition_of(alpha: f64, seed: u64, fraction: f64) -> Result<Decompositio
         },
         relocate_fraction: fraction,
         seed,
+        ..DecompositionParams::default()
     })
 }
 

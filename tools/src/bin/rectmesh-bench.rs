@@ -87,7 +87,17 @@ fn main() {
             topology: &topology,
             cos_epsilon: params.cos_epsilon(),
         };
-        let mut greedy = Greedy::new(&dinput, DecompositionParams::default());
+        // LAZY=1 measures the experimental lazy re-costing instead of the eager default.
+        let recosting = if std::env::var_os("LAZY").is_some() {
+            rectmesh::decomposition::Recosting::Lazy
+        } else {
+            rectmesh::decomposition::Recosting::Eager
+        };
+        let dparams = DecompositionParams {
+            recosting,
+            ..DecompositionParams::default()
+        };
+        let mut greedy = Greedy::new(&dinput, dparams);
         let setup = t3.elapsed().as_secs_f64();
         let initial = greedy.recosted();
         greedy.run(&dinput);
@@ -95,7 +105,7 @@ fn main() {
         let counts = greedy.counts();
         let applied = counts.add + counts.delete + counts.relocate;
         println!(
-            "  decomposition {:.3} s (candidates {:.3} s: {} candidates) | {} generators | applied add {} delete {} relocate {} | re-costed per applied operator {:.1} | E_v {} E_f {:.3} | peak RSS {:.0} MiB",
+            "  decomposition ({recosting:?}) {:.3} s (candidates {:.3} s: {} candidates) | {} generators | applied add {} delete {} relocate {} | re-costed per applied operator {:.1} | E_v {} E_f {:.3} | peak RSS {:.0} MiB",
             decomposition,
             setup,
             greedy.candidates().len(),
