@@ -47,6 +47,16 @@ impl TriMesh {
         (a + b + c) / 3.0
     }
 
+    /// Signed enclosed volume Σ_f a·(b × c) / 6: positive for a closed mesh with outward normals.
+    pub fn signed_volume(&self) -> f64 {
+        (0..self.facet_count())
+            .map(|f| {
+                let [a, b, c] = self.facet_points(f);
+                a.dot(b.cross(c)) / 6.0
+            })
+            .sum()
+    }
+
     /// Axis-aligned bounding box `(min, max)`, or `None` for an empty mesh.
     pub fn bounds(&self) -> Option<(DVec3, DVec3)> {
         let first = *self.positions.first()?;

@@ -61,15 +61,6 @@ fn assert_clean(mesh: &TriMesh, name: &str) -> usize {
         .count()
 }
 
-fn volume(mesh: &TriMesh) -> f64 {
-    (0..mesh.facet_count())
-        .map(|f| {
-            let [a, b, c] = mesh.facet_points(f);
-            a.dot(b.cross(c)) / 6.0
-        })
-        .sum()
-}
-
 fn load_known(name: &str) -> Option<LoadedMesh> {
     let path = common::mesh_path(name)?;
     Some(io::load(&path).unwrap_or_else(|e| panic!("{e}")))
@@ -109,7 +100,7 @@ fn every_real_mesh_loads_clean_with_its_known_counts() {
         );
         if boundary == 0 {
             assert!(
-                volume(mesh) > 0.0,
+                mesh.signed_volume() > 0.0,
                 "{name}: closed with non-positive volume"
             );
         }

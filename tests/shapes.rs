@@ -38,15 +38,6 @@ fn euler(m: &TriMesh) -> i64 {
     m.vertex_count() as i64 - undirected_edge_count(m) as i64 + m.facet_count() as i64
 }
 
-fn signed_volume(m: &TriMesh) -> f64 {
-    (0..m.facet_count())
-        .map(|f| {
-            let [a, b, c] = m.facet_points(f);
-            a.dot(b.cross(c)) / 6.0
-        })
-        .sum()
-}
-
 /// Boundary edges (directed, as traversed by their single facet).
 fn boundary_edges(m: &TriMesh) -> Vec<(u32, u32)> {
     let e = directed_edges(m);
@@ -107,7 +98,7 @@ fn check_mesh(shape: Shape, m: &TriMesh) {
             e.keys().all(|&(a, b)| e.contains_key(&(b, a))),
             "{name}: not watertight"
         );
-        assert!(signed_volume(m) > 0.0, "{name}: inward orientation");
+        assert!(m.signed_volume() > 0.0, "{name}: inward orientation");
     } else {
         assert!(
             !boundary_edges(m).is_empty(),
@@ -308,7 +299,7 @@ fn canonical_dimensions() {
     let (_, hi) = dims(Shape::Torus);
     assert!((hi.x - 2.7).abs() < 1e-12 && (hi.z - 0.7).abs() < 0.01);
     // Volumes approach the analytic ones (inscribed polyhedra: slightly below).
-    let vol = |s: Shape, res: u32| signed_volume(&generate(s, &params(res, 0.0, 0)));
+    let vol = |s: Shape, res: u32| generate(s, &params(res, 0.0, 0)).signed_volume();
     assert!((vol(Shape::Box, 8) - 3.0).abs() < 1e-12);
     assert!((vol(Shape::CadPart, 8) - 17.25).abs() < 1e-12);
     let sphere = 4.0 / 3.0 * std::f64::consts::PI;

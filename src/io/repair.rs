@@ -547,15 +547,6 @@ mod tests {
         }
     }
 
-    fn volume(mesh: &TriMesh) -> f64 {
-        (0..mesh.facet_count())
-            .map(|f| {
-                let [a, b, c] = mesh.facet_points(f);
-                a.dot(b.cross(c)) / 6.0
-            })
-            .sum()
-    }
-
     const CUBE_POINTS: [[f64; 3]; 8] = [
         [0.0, 0.0, 0.0],
         [1.0, 0.0, 0.0],
@@ -596,7 +587,7 @@ mod tests {
             ),
             (1, 1, 0)
         );
-        assert!((volume(&mesh) - 1.0).abs() < 1e-12);
+        assert!((mesh.signed_volume() - 1.0).abs() < 1e-12);
     }
 
     #[test]
@@ -725,7 +716,7 @@ mod tests {
         let (mesh, _, repairs) = repair(raw(&CUBE_POINTS, &flipped)).unwrap();
         assert_eq!(repairs.flipped_facets, 6);
         assert_eq!(mesh.triangles, CUBE.to_vec());
-        assert!(volume(&mesh) > 0.0);
+        assert!(mesh.signed_volume() > 0.0);
         assert_clean(&mesh);
     }
 
@@ -734,7 +725,7 @@ mod tests {
         let inside_out: Vec<[u32; 3]> = CUBE.iter().map(|&[a, b, c]| [a, c, b]).collect();
         let (mesh, _, repairs) = repair(raw(&CUBE_POINTS, &inside_out)).unwrap();
         assert_eq!(repairs.flipped_facets, 12);
-        assert!((volume(&mesh) - 1.0).abs() < 1e-12);
+        assert!((mesh.signed_volume() - 1.0).abs() < 1e-12);
         assert_clean(&mesh);
     }
 
