@@ -28,14 +28,8 @@ fn main() {
         let mut metrics = vec![FacetMetric::default(); mesh.facet_count()];
         let input = MetricInput::new(&mesh.positions, &mesh.triangles, &geometry, &topology);
         compute_metrics(&input, &params, &mut metrics, &|_| {});
-        let input = DecompositionInput {
-            positions: &mesh.positions,
-            triangles: &mesh.triangles,
-            geometry: &geometry,
-            metrics: &metrics,
-            topology: &topology,
-            cos_epsilon: params.cos_epsilon(),
-        };
+        let input =
+            DecompositionInput::new(&mesh, &geometry, &metrics, &topology, params.cos_epsilon());
         println!("{} ({} facets)", shape.name(), mesh.facet_count());
         for (label, energy) in [
             (

@@ -41,6 +41,26 @@ pub struct DecompositionInput<'a> {
     pub cos_epsilon: f64,
 }
 
+impl<'a> DecompositionInput<'a> {
+    /// Bundles a mesh with its facet geometry, metrics and topology at tolerance cos ε.
+    pub fn new(
+        mesh: &'a crate::TriMesh,
+        geometry: &'a [FacetGeometry],
+        metrics: &'a [FacetMetric],
+        topology: &'a Topology,
+        cos_epsilon: f64,
+    ) -> Self {
+        DecompositionInput {
+            positions: &mesh.positions,
+            triangles: &mesh.triangles,
+            geometry,
+            metrics,
+            topology,
+            cos_epsilon,
+        }
+    }
+}
+
 /// Reusable flood buffers.
 #[derive(Clone, Debug)]
 pub struct FloodScratch {

@@ -94,14 +94,14 @@ pub fn decomposition_system(
         "dense-table invariant: facets live in one table"
     );
     assert_dense(ids, n);
-    let input = DecompositionInput {
-        positions: &surface.mesh.positions,
-        triangles: &surface.mesh.triangles,
+    let cos_epsilon = params.metric.cos_epsilon();
+    let input = DecompositionInput::new(
+        &surface.mesh,
         geometry,
         metrics,
-        topology: &surface.topology,
-        cos_epsilon: params.metric.cos_epsilon(),
-    };
+        &surface.topology,
+        cos_epsilon,
+    );
     let start = Instant::now();
     if rebuild {
         let removed: Vec<u32> = state.entities.keys().copied().collect();

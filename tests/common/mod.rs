@@ -55,14 +55,13 @@ impl Prepared {
     }
 
     pub fn input(&self) -> DecompositionInput<'_> {
-        DecompositionInput {
-            positions: &self.mesh.positions,
-            triangles: &self.mesh.triangles,
-            geometry: &self.geometry,
-            metrics: &self.metrics,
-            topology: &self.topology,
-            cos_epsilon: self.cos_epsilon,
-        }
+        DecompositionInput::new(
+            &self.mesh,
+            &self.geometry,
+            &self.metrics,
+            &self.topology,
+            self.cos_epsilon,
+        )
     }
 }
 

@@ -79,14 +79,8 @@ fn main() {
             continue;
         }
         let t3 = Instant::now();
-        let dinput = DecompositionInput {
-            positions: &mesh.positions,
-            triangles: &mesh.triangles,
-            geometry: &geometry,
-            metrics: &metrics,
-            topology: &topology,
-            cos_epsilon: params.cos_epsilon(),
-        };
+        let dinput =
+            DecompositionInput::new(mesh, &geometry, &metrics, &topology, params.cos_epsilon());
         // LAZY=1 measures the experimental lazy re-costing instead of the eager default.
         let recosting = if std::env::var_os("LAZY").is_some() {
             rectmesh::decomposition::Recosting::Lazy
