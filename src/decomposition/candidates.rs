@@ -62,7 +62,7 @@ impl<'a> DecompositionInput<'a> {
 }
 
 /// Reusable flood buffers.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Default)]
 pub struct FloodScratch {
     pub(crate) facets: EpochSet,
     pub(crate) second: EpochSet,

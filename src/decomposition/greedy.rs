@@ -314,6 +314,9 @@ pub struct Greedy {
     dirty_since: Vec<u64>,
     /// Lazy mode: every feasible operator was re-evaluated since the last application.
     swept: bool,
+    /// Flood buffers of the sequential part of [`Greedy::step`], kept across calls so that small
+    /// budgets do not reallocate them.
+    scratch: FloodScratch,
 }
 
 impl Greedy {
@@ -346,6 +349,7 @@ impl Greedy {
             clock: 0,
             dirty_since: vec![0; nc],
             swept: false,
+            scratch: FloodScratch::new(nf, nv),
             candidates,
         };
         let all: Vec<Operator> = (0..nc as u32).map(Operator::Add).collect();
@@ -737,7 +741,7 @@ impl Greedy {
     pub fn step(&mut self, input: &DecompositionInput<'_>, budget: usize) -> StepOutcome {
         let mut outcome = StepOutcome::default();
         let recosted_before = self.recosted;
-        let mut scratch = FloodScratch::new(input.geometry.len(), input.positions.len());
+        let mut scratch = std::mem::take(&mut self.scratch);
         while outcome.applied < budget && !self.converged {
             let Some(entry) = self.heap.pop() else {
                 self.converged = true;
@@ -788,6 +792,7 @@ impl Greedy {
                 self.compact();
             }
         }
+        self.scratch = scratch;
         outcome.converged = self.converged;
         outcome.recosted = self.recosted - recosted_before;
         outcome
