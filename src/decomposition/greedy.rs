@@ -19,7 +19,7 @@ use rayon::prelude::*;
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 use std::sync::atomic::{AtomicUsize, Ordering as AtomicOrdering};
-use std::sync::{Arc, OnceLock};
+use std::sync::{Arc, Mutex, OnceLock};
 
 /// Parameters of the decomposition.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -317,6 +317,32 @@ pub struct Greedy {
     /// Flood buffers of the sequential part of [`Greedy::step`], kept across calls so that small
     /// budgets do not reallocate them.
     scratch: FloodScratch,
+    /// Flood buffers of the parallel evaluations, reused across re-costings.
+    pool: ScratchPool,
+}
+
+/// Flood buffers shared by parallel evaluations: at most one per concurrently running work item is
+/// ever allocated. A clone starts empty.
+#[derive(Debug, Default)]
+struct ScratchPool(Mutex<Vec<FloodScratch>>);
+
+impl Clone for ScratchPool {
+    fn clone(&self) -> Self {
+        ScratchPool::default()
+    }
+}
+
+impl ScratchPool {
+    fn take(&self, input: &DecompositionInput<'_>) -> FloodScratch {
+        let reused = self.0.lock().map(|mut v| v.pop()).unwrap_or(None);
+        reused.unwrap_or_else(|| FloodScratch::new(input.geometry.len(), input.positions.len()))
+    }
+
+    fn give_back(&self, scratch: FloodScratch) {
+        if let Ok(mut v) = self.0.lock() {
+            v.push(scratch);
+        }
+    }
 }
 
 impl Greedy {
@@ -350,6 +376,7 @@ impl Greedy {
             dirty_since: vec![0; nc],
             swept: false,
             scratch: FloodScratch::new(nf, nv),
+            pool: ScratchPool::default(),
             candidates,
         };
         let all: Vec<Operator> = (0..nc as u32).map(Operator::Add).collect();
@@ -548,20 +575,23 @@ impl Greedy {
 
     /// Evaluates `ops` in parallel and pushes the feasible ones with fresh version stamps.
     fn recost(&mut self, input: &DecompositionInput<'_>, ops: &[Operator]) {
-        let (nf, nv) = (input.geometry.len(), input.positions.len());
         let this = &*self;
         let costs: Vec<Option<f64>> = ops
-            .par_iter()
-            .with_min_len(32)
-            .map_init(
-                || FloodScratch::new(nf, nv),
-                |scratch, &op| {
-                    this.feasible(op).then(|| {
-                        this.evaluate(input, op, scratch)
-                            .total(this.params.energy.alpha)
+            .par_chunks(32)
+            .flat_map_iter(|chunk| {
+                let mut scratch = this.pool.take(input);
+                let costs: Vec<Option<f64>> = chunk
+                    .iter()
+                    .map(|&op| {
+                        this.feasible(op).then(|| {
+                            this.evaluate(input, op, &mut scratch)
+                                .total(this.params.energy.alpha)
+                        })
                     })
-                },
-            )
+                    .collect();
+                this.pool.give_back(scratch);
+                costs
+            })
             .collect();
         self.recosted += ops.len();
         for (&op, cost) in ops.iter().zip(costs) {
