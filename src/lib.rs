@@ -15,10 +15,13 @@ pub mod decomposition;
 pub mod epoch;
 pub mod io;
 pub mod mesh;
+pub mod meshing;
 pub mod metric;
+pub mod polymesh;
 pub mod rng;
 pub mod shapes;
 pub mod smoothing;
 pub mod topology;
 
 pub use mesh::TriMesh;
+pub use polymesh::PolyMesh;
