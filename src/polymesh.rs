@@ -15,9 +15,7 @@ pub struct PolyMesh {
 impl PolyMesh {
     /// The positions of polygon `p`'s vertices, in loop order.
     pub fn polygon_points(&self, p: usize) -> impl Iterator<Item = DVec3> + '_ {
-        self.polygons[p]
-            .iter()
-            .map(|&v| self.positions[v as usize])
+        self.polygons[p].iter().map(|&v| self.positions[v as usize])
     }
 
     /// The Newell normal of polygon `p` (unit, or zero for a degenerate polygon).
@@ -47,4 +45,94 @@ pub fn newell_vector(points: impl Iterator<Item = DVec3> + Clone) -> DVec3 {
         prev = q;
     }
     sum
+}
+
+/// A way a polygon mesh fails to be a valid oriented 2-manifold polygon mesh.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum PolyMeshDefect {
+    /// A polygon with fewer than three vertices.
+    #[error("polygon {polygon} has {len} vertices (fewer than three)")]
+    TooFewVertices {
+        /// The polygon.
+        polygon: usize,
+        /// Its vertex count.
+        len: usize,
+    },
+    /// A vertex id past the positions.
+    #[error("polygon {polygon} refers to vertex {vertex}, past the {count} positions")]
+    IndexOutOfRange {
+        /// The polygon.
+        polygon: usize,
+        /// The vertex id.
+        vertex: u32,
+        /// The number of positions.
+        count: usize,
+    },
+    /// A vertex twice in one loop.
+    #[error("polygon {polygon} visits vertex {vertex} twice")]
+    RepeatedVertex {
+        /// The polygon.
+        polygon: usize,
+        /// The vertex.
+        vertex: u32,
+    },
+    /// A directed edge in two polygons: an edge in more than two polygons, or two polygons
+    /// traversing a shared edge in the same direction (inconsistent orientation).
+    #[error("edge {from}→{to} is traversed in the same direction by polygons {first} and {second}")]
+    DuplicateDirectedEdge {
+        /// Edge start.
+        from: u32,
+        /// Edge end.
+        to: u32,
+        /// One polygon.
+        first: usize,
+        /// The other.
+        second: usize,
+    },
+}
+
+impl PolyMesh {
+    /// Checks that every polygon has at least three distinct, valid vertices and every directed
+    /// edge is in at most one polygon, which together mean each edge is in at most two polygons,
+    /// traversed in opposite directions. Returns the first defect found, in polygon order.
+    pub fn validate(&self) -> Result<(), PolyMeshDefect> {
+        let mut directed: std::collections::HashMap<(u32, u32), usize> =
+            std::collections::HashMap::new();
+        for (p, poly) in self.polygons.iter().enumerate() {
+            if poly.len() < 3 {
+                return Err(PolyMeshDefect::TooFewVertices {
+                    polygon: p,
+                    len: poly.len(),
+                });
+            }
+            let mut sorted = poly.clone();
+            sorted.sort_unstable();
+            if let Some(w) = sorted.windows(2).find(|w| w[0] == w[1]) {
+                return Err(PolyMeshDefect::RepeatedVertex {
+                    polygon: p,
+                    vertex: w[0],
+                });
+            }
+            if let Some(&v) = poly.iter().find(|&&v| v as usize >= self.positions.len()) {
+                return Err(PolyMeshDefect::IndexOutOfRange {
+                    polygon: p,
+                    vertex: v,
+                    count: self.positions.len(),
+                });
+            }
+            for i in 0..poly.len() {
+                let e = (poly[i], poly[(i + 1) % poly.len()]);
+                if let Some(&q) = directed.get(&e) {
+                    return Err(PolyMeshDefect::DuplicateDirectedEdge {
+                        from: e.0,
+                        to: e.1,
+                        first: q,
+                        second: p,
+                    });
+                }
+                directed.insert(e, p);
+            }
+        }
+        Ok(())
+    }
 }

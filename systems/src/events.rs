@@ -10,6 +10,8 @@ pub enum Phase {
     Metric,
     /// Placing generators.
     Decomposition,
+    /// Partition, polygon extraction and short-edge collapse.
+    Meshing,
 }
 
 impl Phase {
@@ -18,6 +20,7 @@ impl Phase {
         match self {
             Phase::Metric => "metric",
             Phase::Decomposition => "decomposition",
+            Phase::Meshing => "meshing",
         }
     }
 }

@@ -12,6 +12,7 @@
 
 pub mod decomposition;
 pub mod events;
+pub mod meshing;
 pub mod messages;
 pub mod metric;
 pub mod params;
@@ -20,8 +21,10 @@ pub mod world;
 
 pub use decomposition::{DecompositionBudget, DecompositionState, Generator};
 pub use events::{EngineEvent, EventSink, Phase};
+pub use meshing::{MeshingState, Region};
 pub use messages::{
-    ConformityChanged, CoverageChanged, GeneratorsChanged, MetricsChanged, SurfaceChanged,
+    ConformityChanged, CoverageChanged, GeneratorsChanged, MetricsChanged, RegionsChanged,
+    SurfaceChanged,
 };
 pub use params::{EnginePool, Params, Stage};
 pub use session::{Session, SessionError};
@@ -39,6 +42,8 @@ pub enum RemeshSet {
     Metric,
     /// Greedy generator placement (paper §4).
     Decomposition,
+    /// Partition, extraction and short-edge collapse (paper §5).
+    Meshing,
 }
 
 /// Prepares a World (the host's or ours) for the engine: parameters, thread pool, event sink and
@@ -55,8 +60,10 @@ pub fn init_world(world: &mut World, params: Params) {
     MessageRegistry::register_message::<GeneratorsChanged>(world);
     MessageRegistry::register_message::<CoverageChanged>(world);
     MessageRegistry::register_message::<ConformityChanged>(world);
+    MessageRegistry::register_message::<RegionsChanged>(world);
     world.init_resource::<DecompositionBudget>();
     world.init_resource::<DecompositionState>();
+    world.init_resource::<MeshingState>();
 }
 
 /// Adds the engine's systems, in their sets, to a schedule (the host's or ours).
@@ -66,10 +73,12 @@ pub fn add_systems(schedule: &mut Schedule) {
             RemeshSet::Messages,
             RemeshSet::Metric,
             RemeshSet::Decomposition,
+            RemeshSet::Meshing,
         )
             .chain(),
     );
     schedule.add_systems(message_update_system.in_set(RemeshSet::Messages));
     schedule.add_systems(metric::metric_system.in_set(RemeshSet::Metric));
     schedule.add_systems(decomposition::decomposition_system.in_set(RemeshSet::Decomposition));
+    schedule.add_systems(meshing::meshing_system.in_set(RemeshSet::Meshing));
 }

@@ -22,6 +22,13 @@ pub struct GeneratorsChanged {
     pub removed: Vec<u32>,
 }
 
+/// The partition region of these facets changed (sorted facet ids).
+#[derive(Clone, Debug, Default, PartialEq, Eq, Message)]
+pub struct RegionsChanged {
+    /// Facet ids, sorted, without repeats.
+    pub facets: Vec<u32>,
+}
+
 /// The coverage v(f) of these facets changed (one message per schedule run of the decomposition).
 #[derive(Clone, Debug, Default, PartialEq, Eq, Message)]
 pub struct CoverageChanged {

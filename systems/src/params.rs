@@ -2,6 +2,7 @@
 
 use bevy_ecs::resource::Resource;
 use rectmesh::decomposition::DecompositionParams;
+use rectmesh::meshing::MeshingParams;
 use rectmesh::metric::MetricParams;
 use rectmesh::smoothing::SmoothingParams;
 use std::sync::Arc;
@@ -18,6 +19,8 @@ pub struct Params {
     pub threads: Option<usize>,
     /// α, κ, the isolation rule, the relocation fraction and seed.
     pub decomposition: DecompositionParams,
+    /// β and the partition's options.
+    pub meshing: MeshingParams,
     /// The last stage to run.
     pub until: Stage,
 }
@@ -28,8 +31,13 @@ pub enum Stage {
     /// The per-facet metric (paper §3).
     Metric,
     /// Greedy generator placement (paper §4).
-    #[default]
     Decomposition,
+    /// The discrete Voronoi partition and the polygon mesh it induces, without the short-edge
+    /// collapse (paper §5).
+    Partition,
+    /// The whole method: partition, extraction and short-edge collapse (paper §5).
+    #[default]
+    Mesh,
 }
 
 /// The rayon pool every parallel kernel of the engine runs on. A host inserts its own before

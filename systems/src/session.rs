@@ -7,6 +7,7 @@ use rectmesh::components::FacetId;
 use rectmesh::metric::{FacetMetric, InvalidEpsilon};
 
 use crate::decomposition::DecompositionState;
+use crate::meshing::MeshingState;
 use crate::params::{Params, Stage};
 use crate::world::{Surface, assert_dense, load_surface};
 use crate::{add_systems, init_world};
@@ -65,8 +66,10 @@ impl Session {
 
     /// Whether every requested stage is up to date.
     pub fn is_done(&self) -> bool {
-        self.world.resource::<Params>().until < Stage::Decomposition
-            || self.world.resource::<DecompositionState>().converged()
+        let until = self.world.resource::<Params>().until;
+        until < Stage::Decomposition
+            || (self.world.resource::<DecompositionState>().converged()
+                && (until < Stage::Partition || self.world.resource::<MeshingState>().is_done()))
     }
 
     /// Runs the engine until every requested stage is up to date.
@@ -77,6 +80,11 @@ impl Session {
     /// The decomposition state (greedy optimisation and generator entities).
     pub fn decomposition(&self) -> &DecompositionState {
         self.world.resource::<DecompositionState>()
+    }
+
+    /// The meshing state (the latest partition and polygon mesh).
+    pub fn meshing(&self) -> &MeshingState {
+        self.world.resource::<MeshingState>()
     }
 
     /// The World, for reading components and resources.

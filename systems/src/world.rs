@@ -12,6 +12,7 @@ use rectmesh::metric::FacetMetric;
 use rectmesh::smoothing::smooth_facet_normals;
 use rectmesh::topology::Topology;
 
+use crate::meshing::Region;
 use crate::messages::SurfaceChanged;
 use crate::params::Params;
 
@@ -46,12 +47,15 @@ pub fn load_surface(world: &mut World, mesh: TriMesh) {
         }
     }
     let vertex_count = mesh.positions.len() as u32;
-    world.spawn_batch(
-        geometry
-            .into_iter()
-            .enumerate()
-            .map(|(f, g)| (FacetId(f as u32), g, FacetMetric::default(), Coverage(0))),
-    );
+    world.spawn_batch(geometry.into_iter().enumerate().map(|(f, g)| {
+        (
+            FacetId(f as u32),
+            g,
+            FacetMetric::default(),
+            Coverage(0),
+            Region::default(),
+        )
+    }));
     world.spawn_batch((0..vertex_count).map(|v| (VertexId(v), Conformity(0.0))));
     world.insert_resource(Surface { mesh, topology });
     world.write_message(SurfaceChanged);

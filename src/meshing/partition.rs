@@ -1,0 +1,337 @@
+//! The anisotropic discrete Voronoi partition (paper §5) and its repair into topological disks.
+//!
+//! **Flooding.** Every placed generator g seeds a region at its own facet. A global min-heap holds
+//! (d∞^{𝓜_g}(c(h), Γ_g), h, region): facets are popped in increasing anisotropic distance to the
+//! off-centre Γ of their own generator, each measured in that generator's metric. A popped,
+//! unassigned facet joins the region and pushes its unassigned edge neighbours with the same
+//! generator. The keys are not path lengths, so the order is not monotone along a path; regions are
+//! nevertheless edge-connected by construction.
+//!
+//! **Crease guard** (`notes/algorithm.md` §4.1). A facet h may join g's region only if
+//! n_h · n_g ≥ cos ε, the predicate of the tolerance region B(g, ε). Every facet of a region is then
+//! within ε of its generator's normal, so no region spans a crease sharper than 2ε. Facets no
+//! generator can reach (orphans the decomposition left where no placed metric fits) are flooded in a
+//! second pass: the smallest unassigned facet seeds a new region with its own metric, under the same
+//! guard, until every facet is assigned.
+//!
+//! **Repair** (§4.2). A region is a topological disk when it is edge-connected, its Euler
+//! characteristic χ = V − E + F is 1 and no vertex is a pinch (its fan meets the region in two or
+//! more wedges). A region that is not (an annulus around a cylinder, a cap holding an island, a
+//! closed component, a pinched region) is split in two by a two-source breadth-first flood inside
+//! it, from its seed and from its facet farthest (in hops) from the seed; both halves keep the
+//! host's generator. Each split adds a region and a single facet is always a disk, so the repair
+//! terminates.
+
+use std::cmp::Reverse;
+use std::collections::{BinaryHeap, VecDeque};
+
+use crate::decomposition::DecompositionInput;
+use crate::epoch::EpochSet;
+use crate::topology::NO_FACET;
+
+/// Marks a facet not assigned to any region yet.
+pub const UNASSIGNED: u32 = u32::MAX;
+
+/// Parameters of the partition.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PartitionParams {
+    /// Keep every facet of a region within ε of its generator's normal (the crease guard).
+    pub crease_guard: bool,
+}
+
+impl Default for PartitionParams {
+    fn default() -> Self {
+        PartitionParams { crease_guard: true }
+    }
+}
+
+/// What the repair changed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub struct PartitionRepairs {
+    /// Regions seeded in the second pass for facets no generator could reach.
+    pub orphan_regions: usize,
+    /// Non-disk regions split in two.
+    pub splits: usize,
+}
+
+/// A partition of the facets into regions, each a topological disk.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Partition {
+    /// The region of each facet.
+    pub region_of_facet: Vec<u32>,
+    /// The generator facet of each region: its metric 𝓜 is the region's metric.
+    pub region_generator: Vec<u32>,
+    /// The facet each region was seeded at.
+    pub region_seed: Vec<u32>,
+    /// What the repair changed.
+    pub repairs: PartitionRepairs,
+}
+
+impl Partition {
+    /// Number of regions.
+    pub fn region_count(&self) -> usize {
+        self.region_generator.len()
+    }
+
+    /// The facets of every region, in increasing facet order (CSR: offsets, ids).
+    pub fn facets_by_region(&self) -> (Vec<u32>, Vec<u32>) {
+        let nr = self.region_count();
+        let mut offsets = vec![0u32; nr + 1];
+        for &r in &self.region_of_facet {
+            offsets[r as usize + 1] += 1;
+        }
+        for r in 0..nr {
+            offsets[r + 1] += offsets[r];
+        }
+        let mut cursor = offsets.clone();
+        let mut ids = vec![0u32; self.region_of_facet.len()];
+        for (f, &r) in self.region_of_facet.iter().enumerate() {
+            ids[cursor[r as usize] as usize] = f as u32;
+            cursor[r as usize] += 1;
+        }
+        (offsets, ids)
+    }
+}
+
+/// Heap key: (d∞, region, facet), smallest first; the region and facet break ties deterministically.
+type Key = Reverse<(OrdF64, u32, u32)>;
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct OrdF64(f64);
+
+impl Eq for OrdF64 {}
+
+impl PartialOrd for OrdF64 {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Ord for OrdF64 {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        self.0.total_cmp(&other.0)
+    }
+}
+
+/// Floods the surface from `generators` (generator facet ids, each carrying its metric) and repairs
+/// the regions into disks. Deterministic: the result depends on the generator set only.
+pub fn partition(
+    input: &DecompositionInput<'_>,
+    generators: &[u32],
+    params: &PartitionParams,
+) -> Partition {
+    let n = input.geometry.len();
+    let mut p = Partition {
+        region_of_facet: vec![UNASSIGNED; n],
+        ..Partition::default()
+    };
+    let mut heap: BinaryHeap<Key> = BinaryHeap::new();
+    let mut sorted = generators.to_vec();
+    sorted.sort_unstable();
+    sorted.dedup();
+    for &g in &sorted {
+        let r = p.region_generator.len() as u32;
+        p.region_generator.push(g);
+        p.region_seed.push(g);
+        p.region_of_facet[g as usize] = r;
+    }
+    for r in 0..p.region_count() as u32 {
+        let seed = p.region_seed[r as usize];
+        push_neighbors(input, params, &mut p, &mut heap, seed, r);
+    }
+    drain(input, params, &mut p, &mut heap);
+    // Second pass: orphans seed regions of their own.
+    for f in 0..n as u32 {
+        if p.region_of_facet[f as usize] != UNASSIGNED {
+            continue;
+        }
+        let r = p.region_generator.len() as u32;
+        p.region_generator.push(f);
+        p.region_seed.push(f);
+        p.region_of_facet[f as usize] = r;
+        p.repairs.orphan_regions += 1;
+        push_neighbors(input, params, &mut p, &mut heap, f, r);
+        drain(input, params, &mut p, &mut heap);
+    }
+    repair_disks(input, &mut p);
+    p
+}
+
+fn may_join(input: &DecompositionInput<'_>, params: &PartitionParams, g: u32, h: u32) -> bool {
+    !params.crease_guard
+        || input.geometry[h as usize]
+            .normal
+            .dot(input.geometry[g as usize].normal)
+            >= input.cos_epsilon
+}
+
+fn push_neighbors(
+    input: &DecompositionInput<'_>,
+    params: &PartitionParams,
+    p: &mut Partition,
+    heap: &mut BinaryHeap<Key>,
+    h: u32,
+    r: u32,
+) {
+    let g = p.region_generator[r as usize];
+    let m = &input.metrics[g as usize];
+    for &k in &input.topology.neighbors[h as usize] {
+        if k != NO_FACET
+            && p.region_of_facet[k as usize] == UNASSIGNED
+            && may_join(input, params, g, k)
+        {
+            let d = m.linf(input.geometry[k as usize].centroid);
+            heap.push(Reverse((OrdF64(d), r, k)));
+        }
+    }
+}
+
+fn drain(
+    input: &DecompositionInput<'_>,
+    params: &PartitionParams,
+    p: &mut Partition,
+    heap: &mut BinaryHeap<Key>,
+) {
+    while let Some(Reverse((_, r, h))) = heap.pop() {
+        if p.region_of_facet[h as usize] != UNASSIGNED {
+            continue;
+        }
+        p.region_of_facet[h as usize] = r;
+        push_neighbors(input, params, p, heap, h, r);
+    }
+}
+
+/// Whether each region is a topological disk: χ = 1 and no pinch vertex (regions are connected by
+/// construction). O(N) over the facets and vertex fans.
+pub fn disk_regions(
+    input: &DecompositionInput<'_>,
+    region_of_facet: &[u32],
+    regions: usize,
+) -> Vec<bool> {
+    let tri = input.triangles;
+    let topo = input.topology;
+    // χ_r = V_r − E_r + F_r.
+    let mut chi = vec![0i64; regions];
+    let mut pinched = vec![false; regions];
+    for (f, &r) in region_of_facet.iter().enumerate() {
+        chi[r as usize] += 1;
+        for i in 0..3 {
+            let k = topo.neighbors[f][i];
+            // An edge inside the region is counted once (from its smaller facet); a border edge once
+            // per side.
+            if k == NO_FACET || region_of_facet[k as usize] != r || (f as u32) < k {
+                chi[r as usize] -= 1;
+            }
+        }
+    }
+    let mut fan_regions: Vec<(u32, u32, u32)> = Vec::new();
+    for v in 0..input.positions.len() as u32 {
+        let fan = topo.vertex_facets(v);
+        if fan.is_empty() {
+            continue;
+        }
+        // Per region at v: (region, facets in the fan, edges at v inside the region counted twice).
+        fan_regions.clear();
+        for &f in fan {
+            let r = region_of_facet[f as usize];
+            let t = tri[f as usize];
+            let mut inner = 0;
+            for i in 0..3 {
+                if t[i] == v || t[(i + 1) % 3] == v {
+                    let k = topo.neighbors[f as usize][i];
+                    if k != NO_FACET && region_of_facet[k as usize] == r {
+                        inner += 1;
+                    }
+                }
+            }
+            match fan_regions.iter_mut().find(|e| e.0 == r) {
+                Some(e) => {
+                    e.1 += 1;
+                    e.2 += inner;
+                }
+                None => fan_regions.push((r, 1, inner)),
+            }
+        }
+        for &(r, facets, inner2) in &fan_regions {
+            chi[r as usize] += 1;
+            // Wedges = facets − inner edges, except a whole closed fan, which is one wedge.
+            let wedges = facets - inner2 / 2;
+            if wedges >= 2 {
+                pinched[r as usize] = true;
+            }
+        }
+    }
+    (0..regions).map(|r| chi[r] == 1 && !pinched[r]).collect()
+}
+
+/// Splits non-disk regions until every region is a disk.
+fn repair_disks(input: &DecompositionInput<'_>, p: &mut Partition) {
+    let n = input.geometry.len();
+    let neighbors = &input.topology.neighbors;
+    let mut hops = vec![0u32; n];
+    let mut seen = EpochSet::new(n);
+    let mut queue: VecDeque<(u32, u32)> = VecDeque::new();
+    let mut labels: Vec<(u32, u32)> = Vec::new();
+    loop {
+        let disks = disk_regions(input, &p.region_of_facet, p.region_count());
+        let bad: Vec<u32> = (0..p.region_count() as u32)
+            .filter(|&r| !disks[r as usize])
+            .collect();
+        let mut split_any = false;
+        for r in bad {
+            // Hop distances from the seed inside the region; the farthest facet (smallest id among
+            // the farthest) seeds the new half.
+            let seed = p.region_seed[r as usize];
+            seen.clear();
+            queue.clear();
+            seen.insert(seed);
+            hops[seed as usize] = 0;
+            queue.push_back((seed, r));
+            let mut far = seed;
+            while let Some((h, _)) = queue.pop_front() {
+                let key = |f: u32| (hops[f as usize], Reverse(f));
+                if key(h) > key(far) {
+                    far = h;
+                }
+                for &k in &neighbors[h as usize] {
+                    if k != NO_FACET && p.region_of_facet[k as usize] == r && seen.insert(k) {
+                        hops[k as usize] = hops[h as usize] + 1;
+                        queue.push_back((k, r));
+                    }
+                }
+            }
+            if far == seed {
+                continue; // a single facet is a disk; not reached on a manifold mesh
+            }
+            let new = p.region_generator.len() as u32;
+            p.region_generator.push(p.region_generator[r as usize]);
+            p.region_seed.push(far);
+            p.repairs.splits += 1;
+            split_any = true;
+            // Two-source breadth-first flood: each facet takes the label of the wave that reaches it
+            // first (the seed's on ties), so each half is connected through its BFS tree.
+            seen.clear();
+            queue.clear();
+            labels.clear();
+            for (src, label) in [(seed, r), (far, new)] {
+                seen.insert(src);
+                labels.push((src, label));
+                queue.push_back((src, label));
+            }
+            while let Some((h, label)) = queue.pop_front() {
+                for &k in &neighbors[h as usize] {
+                    if k != NO_FACET && p.region_of_facet[k as usize] == r && seen.insert(k) {
+                        labels.push((k, label));
+                        queue.push_back((k, label));
+                    }
+                }
+            }
+            for &(f, label) in &labels {
+                p.region_of_facet[f as usize] = label;
+            }
+        }
+        if !split_any {
+            return;
+        }
+    }
+}

@@ -1,0 +1,130 @@
+//! The meshing stage as systems: partition, extraction and short-edge collapse (paper §5).
+//!
+//! [`meshing_system`] collects [`GeneratorsChanged`] while the decomposition runs and, once it has
+//! converged with a changed generator set (or [`MeshingState::stale`] was set by a parameter edit),
+//! floods the partition from the generators, writes each facet's [`Region`] component, extracts the
+//! polygon mesh and collapses its short edges. It then writes [`RegionsChanged`] and sends
+//! [`EngineEvent::PhaseFinished`] for [`Phase::Meshing`]. The previous result stays in
+//! [`MeshingState::meshing`] until the new one replaces it.
+//!
+//! The partition is recomputed over the whole surface (≈ N log N, tens of milliseconds at 200K
+//! facets); re-flooding only the regions of changed generators is the incremental path of a later
+//! edit (issue 6) and not built yet.
+
+use bevy_ecs::prelude::*;
+use rectmesh::components::{FacetGeometry, FacetId};
+use rectmesh::decomposition::DecompositionInput;
+use rectmesh::meshing::{Meshing, mesh};
+use rectmesh::metric::FacetMetric;
+use std::time::Instant;
+
+use crate::decomposition::DecompositionState;
+use crate::events::{EngineEvent, EventSink, Phase};
+use crate::messages::{GeneratorsChanged, RegionsChanged};
+use crate::params::{EnginePool, Params, Stage};
+use crate::world::{Surface, assert_dense};
+
+/// The partition region of a facet (`u32::MAX` before the first partition).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Component)]
+pub struct Region(pub u32);
+
+impl Default for Region {
+    fn default() -> Self {
+        Region(u32::MAX)
+    }
+}
+
+/// The meshing result and whether it is stale.
+#[derive(Debug, Default, Resource)]
+pub struct MeshingState {
+    /// The latest complete result.
+    pub meshing: Option<Meshing>,
+    /// The generator set changed (or a parameter did) since [`MeshingState::meshing`] was made.
+    pub stale: bool,
+    /// Wall time of the latest meshing, seconds.
+    pub seconds: f64,
+}
+
+impl MeshingState {
+    /// Whether an up-to-date result exists.
+    pub fn is_done(&self) -> bool {
+        self.meshing.is_some() && !self.stale
+    }
+}
+
+/// Re-meshes after the decomposition converged with a changed generator set.
+#[allow(clippy::too_many_arguments)]
+pub fn meshing_system(
+    mut generators_changed: MessageReader<GeneratorsChanged>,
+    surface: Option<Res<Surface>>,
+    params: Res<Params>,
+    pool: Res<EnginePool>,
+    sink: Res<EventSink>,
+    decomposition: Res<DecompositionState>,
+    mut state: ResMut<MeshingState>,
+    mut facets: Query<(&FacetId, &FacetGeometry, &FacetMetric, &mut Region)>,
+    mut regions_changed: MessageWriter<RegionsChanged>,
+) {
+    if !generators_changed.is_empty() {
+        state.stale = true;
+    }
+    generators_changed.clear();
+    if params.until < Stage::Partition || !decomposition.converged() {
+        return;
+    }
+    if state.meshing.is_some() && !state.stale {
+        return;
+    }
+    let (Some(surface), Some(greedy)) = (surface, decomposition.greedy.as_ref()) else {
+        return;
+    };
+    let n = surface.mesh.facet_count();
+    let mut chunks = facets
+        .contiguous_iter_mut()
+        .expect("facet components are dense");
+    let Some((ids, geometry, metrics, mut region)) = chunks.next() else {
+        return;
+    };
+    assert_dense(ids, n);
+    sink.send(EngineEvent::PhaseStarted {
+        phase: Phase::Meshing,
+        total: 0,
+    });
+    let start = Instant::now();
+    let input = DecompositionInput::new(
+        &surface.mesh,
+        geometry,
+        metrics,
+        &surface.topology,
+        params.metric.cos_epsilon(),
+    );
+    let generators: Vec<u32> = greedy
+        .generators()
+        .iter()
+        .map(|&c| greedy.candidates().list[c as usize].facet)
+        .collect();
+    let mut meshing_params = params.meshing;
+    if params.until < Stage::Mesh {
+        meshing_params.beta = 0.0;
+    }
+    let result = pool.install(|| mesh(&input, &generators, &meshing_params));
+    let mut changed = Vec::new();
+    for (f, (slot, &r)) in region
+        .iter_mut()
+        .zip(&result.partition.region_of_facet)
+        .enumerate()
+    {
+        if slot.0 != r {
+            slot.0 = r;
+            changed.push(f as u32);
+        }
+    }
+    regions_changed.write(RegionsChanged { facets: changed });
+    state.meshing = Some(result);
+    state.stale = false;
+    state.seconds = start.elapsed().as_secs_f64();
+    sink.send(EngineEvent::PhaseFinished {
+        phase: Phase::Meshing,
+        seconds: state.seconds,
+    });
+}
