@@ -10,8 +10,10 @@
 //!
 //! # Contract
 //! - [`read_raw`] only parses: positions and triangles exactly as the file has them (polygons
-//!   fan-triangulated, STL triangles as a soup of three fresh vertices each). Every returned index is
-//!   in range and every coordinate finite, or an error says where not.
+//!   fan-triangulated, STL triangles as a soup of three fresh vertices each), and where each face's
+//!   fan starts. Every returned index is in range and every coordinate finite, or an error says
+//!   where not.
+//! - [`load_polygon_mesh`] parses without triangulating or repairing: the file's faces as polygons.
 //! - [`repair`] turns a [`RawMesh`] into a [`TriMesh`] that satisfies the invariants documented on it:
 //!   no repeated or zero-area facets, every undirected edge in at most two facets, manifold vertices,
 //!   consistent orientation per component and outward normals for closed components, no unused vertex.
@@ -22,6 +24,7 @@ mod error;
 mod obj;
 mod off;
 mod ply;
+mod polygons;
 mod repair;
 mod stl;
 #[cfg(test)]
@@ -37,6 +40,7 @@ use serde::Serialize;
 use crate::mesh::TriMesh;
 
 pub use error::MeshError;
+pub use polygons::load_polygon_mesh;
 pub use repair::{Repairs, repair};
 pub use write::{write_atomically, write_polygon_mesh, write_tri_mesh};
 
@@ -49,6 +53,11 @@ pub struct RawMesh {
     pub triangles: Vec<[u32; 3]>,
     /// How many faces of more than three vertices were fan-triangulated.
     pub polygons_triangulated: usize,
+    /// `face_offsets[i]` is the index in `triangles` of face `i`'s first fan triangle, in file
+    /// order: face `i` owns `triangles[face_offsets[i] .. face_offsets[i + 1]]` (the last face up to
+    /// `triangles.len()`), one triangle per face for STL facets. Its loop is rebuilt from the fan
+    /// (v₀, v₁, v₂), (v₀, v₂, v₃), … as v₀ v₁ v₂ v₃ … ([`load_polygon_mesh`] does).
+    pub face_offsets: Vec<u32>,
     /// The file it came from (named in errors).
     pub path: PathBuf,
 }

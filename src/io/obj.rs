@@ -29,6 +29,7 @@ pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<RawMesh, MeshError> {
     let mut positions = Vec::new();
     let mut triangles = Vec::new();
     let mut polygons_triangulated = 0;
+    let mut face_offsets = Vec::new();
     let mut polygon: Vec<u32> = Vec::new();
     let mut forward: Vec<ForwardRef> = Vec::new();
     let mut facet = 0;
@@ -107,7 +108,8 @@ pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<RawMesh, MeshError> {
                 if polygon.len() < 3 {
                     return Err(text::short_polygon(path, line, facet, polygon.len()));
                 }
-                polygons_triangulated += usize::from(text::push_polygon(&mut triangles, &polygon));
+                polygons_triangulated +=
+                    usize::from(text::push_face(&mut triangles, &mut face_offsets, &polygon));
                 facet += 1;
             }
             _ => {}
@@ -128,6 +130,7 @@ pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<RawMesh, MeshError> {
         positions,
         triangles,
         polygons_triangulated,
+        face_offsets,
         path: path.to_path_buf(),
     })
 }

@@ -126,6 +126,7 @@ pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<RawMesh, MeshError> {
 
     let mut triangles = Vec::with_capacity(text::capped(nf, bytes.len(), 8));
     let mut polygons_triangulated = 0;
+    let mut face_offsets = Vec::with_capacity(triangles.capacity());
     let mut polygon = Vec::new();
     for facet in 0..nf {
         let (line, content) = next_meaningful(&mut lines)
@@ -163,12 +164,14 @@ pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<RawMesh, MeshError> {
             })?;
             polygon.push(checked_index(index, nv, facet, Some(line), path)?);
         }
-        polygons_triangulated += usize::from(text::push_polygon(&mut triangles, &polygon));
+        polygons_triangulated +=
+            usize::from(text::push_face(&mut triangles, &mut face_offsets, &polygon));
     }
     Ok(RawMesh {
         positions,
         triangles,
         polygons_triangulated,
+        face_offsets,
         path: path.to_path_buf(),
     })
 }
@@ -309,6 +312,7 @@ fn parse_binary(
     let remaining = bytes.len().saturating_sub(words.pos);
     let mut triangles = Vec::with_capacity(text::capped(nf, remaining, 16));
     let mut polygons_triangulated = 0;
+    let mut face_offsets = Vec::with_capacity(triangles.capacity());
     let mut polygon = Vec::new();
     for facet in 0..nf {
         let what = || format!("facet {facet} of {nf}");
@@ -330,12 +334,14 @@ fn parse_binary(
         for _ in 0..colours {
             words.float(&what)?;
         }
-        polygons_triangulated += usize::from(text::push_polygon(&mut triangles, &polygon));
+        polygons_triangulated +=
+            usize::from(text::push_face(&mut triangles, &mut face_offsets, &polygon));
     }
     Ok(RawMesh {
         positions,
         triangles,
         polygons_triangulated,
+        face_offsets,
         path: path.to_path_buf(),
     })
 }

@@ -123,6 +123,7 @@ pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<RawMesh, MeshError> {
         positions: Vec::new(),
         triangles: Vec::new(),
         polygons_triangulated: 0,
+        face_offsets: Vec::new(),
         polygon: Vec::new(),
         vertices,
         path,
@@ -138,6 +139,7 @@ pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<RawMesh, MeshError> {
         positions: sink.positions,
         triangles: sink.triangles,
         polygons_triangulated: sink.polygons_triangulated,
+        face_offsets: sink.face_offsets,
         path: path.to_path_buf(),
     })
 }
@@ -275,6 +277,7 @@ struct Sink<'a> {
     positions: Vec<DVec3>,
     triangles: Vec<[u32; 3]>,
     polygons_triangulated: usize,
+    face_offsets: Vec<u32>,
     polygon: Vec<u32>,
     /// The header's vertex count, against which indices are checked.
     vertices: usize,
@@ -303,8 +306,11 @@ impl Sink<'_> {
         if self.polygon.len() < 3 {
             return Err(self.polygon.len());
         }
-        self.polygons_triangulated +=
-            usize::from(text::push_polygon(&mut self.triangles, &self.polygon));
+        self.polygons_triangulated += usize::from(text::push_face(
+            &mut self.triangles,
+            &mut self.face_offsets,
+            &self.polygon,
+        ));
         self.polygon.clear();
         Ok(())
     }
@@ -441,7 +447,10 @@ fn reserve(element: &Element, bytes: usize, min_item_bytes: usize, sink: &mut Si
     );
     match element.name.as_slice() {
         b"vertex" => sink.positions.reserve(capacity),
-        b"face" => sink.triangles.reserve(capacity),
+        b"face" => {
+            sink.triangles.reserve(capacity);
+            sink.face_offsets.reserve(capacity);
+        }
         _ => {}
     }
 }

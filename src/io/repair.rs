@@ -521,6 +521,7 @@ mod tests {
             positions: positions.iter().copied().map(DVec3::from_array).collect(),
             triangles: triangles.to_vec(),
             polygons_triangulated: 0,
+            face_offsets: (0..triangles.len() as u32).collect(),
             path: PathBuf::from("test.obj"),
         }
     }

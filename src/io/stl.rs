@@ -68,10 +68,12 @@ fn parse_binary(bytes: &[u8], n: u32, path: &Path) -> Result<RawMesh, MeshError>
         }
         triangles.push([first, first + 1, first + 2]);
     }
+    let face_offsets = (0..triangles.len() as u32).collect();
     Ok(RawMesh {
         positions,
         triangles,
         polygons_triangulated: 0,
+        face_offsets,
         path: path.to_path_buf(),
     })
 }
@@ -85,6 +87,7 @@ fn parse_ascii(bytes: &[u8], path: &Path) -> Result<RawMesh, MeshError> {
     let mut positions = Vec::new();
     let mut triangles = Vec::new();
     let mut polygons_triangulated = 0;
+    let mut face_offsets = Vec::new();
     // The open facet's number and first line; `polygon` holds its loop's vertex ids.
     let mut open: Option<(usize, usize)> = None;
     let mut polygon: Vec<u32> = Vec::new();
@@ -135,7 +138,8 @@ fn parse_ascii(bytes: &[u8], path: &Path) -> Result<RawMesh, MeshError> {
             if polygon.len() < 3 {
                 return Err(text::short_polygon(path, line, facet, polygon.len()));
             }
-            polygons_triangulated += usize::from(text::push_polygon(&mut triangles, &polygon));
+            polygons_triangulated +=
+                usize::from(text::push_face(&mut triangles, &mut face_offsets, &polygon));
             facet += 1;
         } else {
             return Err(parse_error(
@@ -154,6 +158,7 @@ fn parse_ascii(bytes: &[u8], path: &Path) -> Result<RawMesh, MeshError> {
         positions,
         triangles,
         polygons_triangulated,
+        face_offsets,
         path: path.to_path_buf(),
     })
 }

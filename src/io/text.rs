@@ -122,6 +122,18 @@ pub(crate) fn push_polygon(triangles: &mut Vec<[u32; 3]>, polygon: &[u32]) -> bo
     polygon.len() > 3
 }
 
+/// Records where face `polygon`'s fan starts in `face_offsets`, then fan-triangulates it onto
+/// `triangles` (see [`push_polygon`], whose result it returns).
+pub(crate) fn push_face(
+    triangles: &mut Vec<[u32; 3]>,
+    face_offsets: &mut Vec<u32>,
+    polygon: &[u32],
+) -> bool {
+    // More than u32::MAX triangles is refused as too large by every consumer; saturate meanwhile.
+    face_offsets.push(u32::try_from(triangles.len()).unwrap_or(u32::MAX));
+    push_polygon(triangles, polygon)
+}
+
 /// The error for a polygon with fewer than three vertices, as a text-format `Parse` error.
 pub(crate) fn short_polygon(path: &Path, line: usize, facet: usize, n: usize) -> MeshError {
     MeshError::Parse {
