@@ -31,15 +31,14 @@ pub fn newell_normal(positions: &[DVec3], polygon: &[u32]) -> DVec3 {
 }
 
 /// Σ (p_i × p_{i+1}) over a closed loop of points (twice the vector area).
-pub fn newell_vector(points: impl Iterator<Item = DVec3> + Clone) -> DVec3 {
-    let mut sum = DVec3::ZERO;
-    let mut it = points.clone();
+pub fn newell_vector(points: impl IntoIterator<Item = DVec3>) -> DVec3 {
+    let mut it = points.into_iter();
     let Some(first) = it.next() else {
-        return sum;
+        return DVec3::ZERO;
     };
-    // Relative to the first point, for precision far from the origin; the closing term is zero.
-    let mut prev = DVec3::ZERO;
-    for p in points {
+    // Relative to the first point, for precision far from the origin; the terms touching it vanish.
+    let (mut sum, mut prev) = (DVec3::ZERO, DVec3::ZERO);
+    for p in it {
         let q = p - first;
         sum += prev.cross(q);
         prev = q;

@@ -6,6 +6,7 @@ mod common;
 use rectmesh::TriMesh;
 use rectmesh::decomposition::{DecompositionParams, Greedy};
 use rectmesh::meshing::partition::disk_regions;
+use rectmesh::meshing::quality::{OutputQuality, QualityParams, output_quality};
 use rectmesh::meshing::{Meshing, MeshingParams, mesh};
 use rectmesh::shapes::{Shape, ShapeParams, generate};
 
@@ -73,4 +74,103 @@ fn box_is_six_quads_on_eight_vertices() {
         );
         assert_eq!(m.mesh.positions.len(), 8, "{what}");
     }
+}
+
+/// The open half-cylinder patch at ε = 15°: strips along the axis, nearly all rectangles.
+#[test]
+fn half_cylinder_is_axis_strips() {
+    let Some(path) = common::mesh_path("cylinder.off") else {
+        return;
+    };
+    let (p, m) = remesh(rectmesh::io::load(&path).unwrap().mesh, 15.0);
+    assert_valid(&p, &m, "cylinder.off");
+    let q = quality(&p, &m, 15.0);
+    assert!(q.near_rectangles >= 0.8, "{q:?}");
+    // Each strip spans the length 3 along z: its long side is axis-parallel.
+    for poly in 0..m.mesh.polygons.len() {
+        let pts: Vec<_> = m.mesh.polygon_points(poly).collect();
+        let (lo, hi) = pts
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                (lo.min(p.z), hi.max(p.z))
+            });
+        assert!(hi - lo > 2.9, "polygon {poly} spans z {lo}..{hi}");
+    }
+    assert!(q.area_fraction_within_epsilon >= 0.95, "{q:?}");
+}
+
+fn quality(p: &Prepared, m: &Meshing, epsilon_deg: f64) -> OutputQuality {
+    output_quality(
+        &p.mesh,
+        &p.geometry,
+        &m.mesh,
+        Some(&m.partition.region_of_facet),
+        &QualityParams {
+            epsilon_deg,
+            ..QualityParams::default()
+        },
+    )
+}
+
+/// A box, regular or jittered: zero normal deviation and no T-junction.
+#[test]
+fn box_has_zero_deviation_and_no_t_junction() {
+    let (p, m) = remesh(shape(Shape::Box, 7, 0.3), 15.0);
+    let q = quality(&p, &m, 15.0);
+    assert_eq!(q.t_junctions, 0);
+    assert!(q.normal_deviation_deg.max < 1e-9, "{q:?}");
+    assert_eq!(q.near_rectangles, 1.0);
+}
+
+/// Capped cylinder: the side strips have aspect ratio near H / (2r·sin ε) (each strip spans 2ε of
+/// arc, so its width is the chord 2r·sin ε).
+#[test]
+fn capped_cylinder_side_aspect() {
+    let mesh = shape(Shape::CappedCylinder, 48, 0.0);
+    let (lo, hi) = mesh.bounds().unwrap();
+    let (r, h) = ((hi.x - lo.x) / 2.0, hi.z - lo.z);
+    let (p, m) = remesh(mesh, 15.0);
+    assert_valid(&p, &m, "capped cylinder");
+    let expected = h / (2.0 * r * 15f64.to_radians().sin());
+    let mut side = Vec::new();
+    for poly in 0..m.mesh.polygons.len() {
+        let n = m.mesh.newell_normal(poly);
+        if n.z.abs() < 0.5 {
+            let pts: Vec<_> = m.mesh.polygon_points(poly).collect();
+            let zs = pts.iter().map(|p| p.z);
+            let span =
+                zs.clone().fold(f64::NEG_INFINITY, f64::max) - zs.fold(f64::INFINITY, f64::min);
+            let width = pts
+                .iter()
+                .flat_map(|a| {
+                    pts.iter()
+                        .map(move |b| glam::DVec2::new(a.x - b.x, a.y - b.y).length())
+                })
+                .fold(0.0, f64::max);
+            side.push(span / width);
+        }
+    }
+    assert!(!side.is_empty());
+    side.sort_by(f64::total_cmp);
+    let median = side[side.len() / 2];
+    assert!(
+        (median / expected - 1.0).abs() < 0.35,
+        "median side aspect {median}, expected about {expected}"
+    );
+}
+
+/// Ellipsoid: the polygon count strictly increases as ε decreases (paper Fig. 11).
+#[test]
+fn ellipsoid_polygon_count_grows_as_epsilon_shrinks() {
+    let counts: Vec<usize> = [15.0, 10.0, 6.0]
+        .iter()
+        .map(|&eps| {
+            let (p, m) = remesh(shape(Shape::Ellipsoid, 40, 0.0), eps);
+            assert_valid(&p, &m, &format!("ellipsoid ε = {eps}"));
+            let q = quality(&p, &m, eps);
+            assert!(q.area_fraction_within_epsilon >= 0.95, "ε = {eps}: {q:?}");
+            m.mesh.polygons.len()
+        })
+        .collect();
+    assert!(counts[0] < counts[1] && counts[1] < counts[2], "{counts:?}");
 }

@@ -23,6 +23,7 @@ use std::collections::BinaryHeap;
 
 use glam::DVec3;
 
+use super::OrdF64;
 use crate::PolyMesh;
 use crate::components::FacetGeometry;
 use crate::metric::FacetMetric;
@@ -71,15 +72,6 @@ pub struct Collapsed {
     pub stats: CollapseStats,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, PartialOrd)]
-struct Len(f64);
-impl Eq for Len {}
-impl Ord for Len {
-    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
-        self.0.total_cmp(&other.0)
-    }
-}
-
 /// ℓ(a, b) over the polygons holding the edge.
 fn edge_length(mesh: &PolyMesh, input: &CollapseInput<'_>, polys: &[u32], a: u32, b: u32) -> f64 {
     let d = mesh.positions[b as usize] - mesh.positions[a as usize];
@@ -110,10 +102,10 @@ pub fn collapse_short_edges(mesh: &PolyMesh, input: &CollapseInput<'_>, beta: f6
         }
     }
     let mut stats = CollapseStats::default();
-    let mut heap: BinaryHeap<Reverse<(Len, u32, u32)>> = BinaryHeap::new();
+    let mut heap: BinaryHeap<Reverse<(OrdF64, u32, u32)>> = BinaryHeap::new();
     let push_edges_of = |mesh: &PolyMesh,
                          incident: &[Vec<u32>],
-                         heap: &mut BinaryHeap<Reverse<(Len, u32, u32)>>,
+                         heap: &mut BinaryHeap<Reverse<(OrdF64, u32, u32)>>,
                          v: u32| {
         let mut seen: Vec<u32> = Vec::new();
         for &p in &incident[v as usize] {
@@ -126,7 +118,7 @@ pub fn collapse_short_edges(mesh: &PolyMesh, input: &CollapseInput<'_>, beta: f6
                             seen.push(w);
                             let l = edge_length(mesh, input, &incident[v as usize], v, w);
                             if l < beta {
-                                heap.push(Reverse((Len(l), v.min(w), v.max(w))));
+                                heap.push(Reverse((OrdF64(l), v.min(w), v.max(w))));
                             }
                         }
                     }
@@ -145,7 +137,7 @@ pub fn collapse_short_edges(mesh: &PolyMesh, input: &CollapseInput<'_>, beta: f6
         v.into()
     };
     let mut alive = vec![true; nv];
-    while let Some(Reverse((Len(l), a, b))) = heap.pop() {
+    while let Some(Reverse((OrdF64(l), a, b))) = heap.pop() {
         if !alive[a as usize] || !alive[b as usize] {
             continue;
         }
@@ -158,7 +150,7 @@ pub fn collapse_short_edges(mesh: &PolyMesh, input: &CollapseInput<'_>, beta: f6
         let current = edge_length(&mesh, input, &incident[a as usize], a, b);
         if current != l {
             if current < beta {
-                heap.push(Reverse((Len(current), a, b)));
+                heap.push(Reverse((OrdF64(current), a, b)));
             }
             continue;
         }

@@ -4,4 +4,120 @@
 //! partition) and repairs regions into topological disks; [`extract`] builds the polygon mesh
 //! induced by the partition and its meta-vertices; [`collapse`] removes short edges in the local
 //! metric; [`quality`] measures any polygon mesh against a reference surface.
+pub mod collapse;
+pub mod extract;
+pub mod partition;
 pub mod quality;
+
+use crate::PolyMesh;
+use crate::decomposition::DecompositionInput;
+use crate::metric::FacetMetric;
+use collapse::{CollapseInput, CollapseStats, collapse_short_edges};
+use extract::{Extraction, ExtractionStats, extract};
+use partition::{Partition, PartitionParams, partition};
+
+/// Parameters of the meshing stage.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MeshingParams {
+    /// The partition's options.
+    pub partition: PartitionParams,
+    /// β: edges shorter than β in the local metric (unit = the rectangle's half-side) are
+    /// collapsed. Default 0.25; 0 disables the collapse.
+    pub beta: f64,
+}
+
+impl Default for MeshingParams {
+    fn default() -> Self {
+        MeshingParams {
+            partition: PartitionParams::default(),
+            beta: 0.25,
+        }
+    }
+}
+
+/// The meshing stage's result.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Meshing {
+    /// The partition into disk regions; polygon `r` of [`Meshing::mesh`] is region `r`.
+    pub partition: Partition,
+    /// The polygon mesh before the collapse.
+    pub extraction: Extraction,
+    /// The final polygon mesh.
+    pub mesh: PolyMesh,
+    /// The input vertex of each vertex of [`Meshing::mesh`].
+    pub mesh_vertex: Vec<u32>,
+    /// What the collapse did.
+    pub collapse: CollapseStats,
+}
+
+impl Meshing {
+    /// What the extraction added.
+    pub fn extraction_stats(&self) -> ExtractionStats {
+        self.extraction.stats
+    }
+}
+
+/// Partition, extraction and short-edge collapse from the generator facets `generators`.
+pub fn mesh(input: &DecompositionInput<'_>, generators: &[u32], params: &MeshingParams) -> Meshing {
+    let partition = partition(input, generators, &params.partition);
+    let extraction = extract(input.positions, input.triangles, input.topology, &partition);
+    let mut out = Meshing {
+        partition,
+        extraction,
+        ..Meshing::default()
+    };
+    recollapse(input, &mut out, params.beta);
+    out
+}
+
+/// Re-runs only the short-edge collapse of `meshing` with a new β (the partition and extraction
+/// do not depend on β).
+pub fn recollapse(input: &DecompositionInput<'_>, meshing: &mut Meshing, beta: f64) {
+    let polygon_metric: Vec<FacetMetric> = meshing
+        .partition
+        .region_generator
+        .iter()
+        .map(|&g| input.metrics[g as usize])
+        .collect();
+    let (facet_offsets, facet_ids) = meshing.partition.facets_by_region();
+    let ex = &meshing.extraction;
+    let collapsed = collapse_short_edges(
+        &ex.mesh,
+        &CollapseInput {
+            polygon_metric: &polygon_metric,
+            mesh_vertex: &ex.mesh_vertex,
+            on_boundary: &ex.on_boundary,
+            locked: &ex.locked,
+            facet_offsets: &facet_offsets,
+            facet_ids: &facet_ids,
+            geometry: input.geometry,
+            cos_epsilon: input.cos_epsilon,
+        },
+        beta,
+    );
+    meshing.mesh_vertex = collapsed
+        .kept
+        .iter()
+        .map(|&v| ex.mesh_vertex[v as usize])
+        .collect();
+    meshing.mesh = collapsed.mesh;
+    meshing.collapse = collapsed.stats;
+}
+
+/// An `f64` heap key ordered by `total_cmp`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct OrdF64(pub(crate) f64);
+
+impl Eq for OrdF64 {}
+
+impl PartialOrd for OrdF64 {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Ord for OrdF64 {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        self.0.total_cmp(&other.0)
+    }
+}

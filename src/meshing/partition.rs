@@ -9,10 +9,12 @@
 //!
 //! **Crease guard** (`notes/algorithm.md` §4.1). A facet h may join g's region only if
 //! n_h · n_g ≥ cos ε, the predicate of the tolerance region B(g, ε). Every facet of a region is then
-//! within ε of its generator's normal, so no region spans a crease sharper than 2ε. Facets no
-//! generator can reach (orphans the decomposition left where no placed metric fits) are flooded in a
-//! second pass: the smallest unassigned facet seeds a new region with its own metric, under the same
-//! guard, until every facet is assigned.
+//! within ε of its generator's normal, so no region spans a crease sharper than 2ε. Facets left
+//! over (orphans the decomposition left where no placed metric fits) are flooded in a second pass
+//! under a relaxed guard: n_h · n_g ≥ cos 2ε, and the dihedral angle between h and each of its
+//! neighbours already in the region at most 2ε, so no edge inside a region is sharper than 2ε
+//! either way. In a third pass, each facet still unassigned (the smallest first) seeds a new
+//! region with its own metric under the strict guard, until every facet is assigned.
 //!
 //! **Repair** (§4.2). A region is a topological disk when it is edge-connected, its Euler
 //! characteristic χ = V − E + F is 1 and no vertex is a pinch (its fan meets the region in two or
@@ -25,6 +27,7 @@
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, VecDeque};
 
+use super::OrdF64;
 use crate::decomposition::DecompositionInput;
 use crate::epoch::EpochSet;
 use crate::topology::NO_FACET;
@@ -48,7 +51,9 @@ impl Default for PartitionParams {
 /// What the repair changed.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
 pub struct PartitionRepairs {
-    /// Regions seeded in the second pass for facets no generator could reach.
+    /// Facets that joined a region in the second pass, under the relaxed guard.
+    pub relaxed_facets: usize,
+    /// Regions seeded in the third pass for facets no generator could reach.
     pub orphan_regions: usize,
     /// Non-disk regions split in two.
     pub splits: usize,
@@ -96,23 +101,6 @@ impl Partition {
 /// Heap key: (d∞, region, facet), smallest first; the region and facet break ties deterministically.
 type Key = Reverse<(OrdF64, u32, u32)>;
 
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct OrdF64(f64);
-
-impl Eq for OrdF64 {}
-
-impl PartialOrd for OrdF64 {
-    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
-        Some(self.cmp(other))
-    }
-}
-
-impl Ord for OrdF64 {
-    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
-        self.0.total_cmp(&other.0)
-    }
-}
-
 /// Floods the surface from `generators` (generator facet ids, each carrying its metric) and repairs
 /// the regions into disks. Deterministic: the result depends on the generator set only.
 pub fn partition(
@@ -137,10 +125,18 @@ pub fn partition(
     }
     for r in 0..p.region_count() as u32 {
         let seed = p.region_seed[r as usize];
-        push_neighbors(input, params, &mut p, &mut heap, seed, r);
+        push_neighbors(input, params, Guard::Strict, &mut p, &mut heap, seed, r);
     }
-    drain(input, params, &mut p, &mut heap);
-    // Second pass: orphans seed regions of their own.
+    drain(input, params, Guard::Strict, &mut p, &mut heap);
+    // Second pass: the regions grow into the facets left over under the relaxed guard.
+    for f in 0..n as u32 {
+        let r = p.region_of_facet[f as usize];
+        if r != UNASSIGNED {
+            push_neighbors(input, params, Guard::Relaxed, &mut p, &mut heap, f, r);
+        }
+    }
+    drain(input, params, Guard::Relaxed, &mut p, &mut heap);
+    // Third pass: the remaining orphans seed regions of their own.
     for f in 0..n as u32 {
         if p.region_of_facet[f as usize] != UNASSIGNED {
             continue;
@@ -150,24 +146,55 @@ pub fn partition(
         p.region_seed.push(f);
         p.region_of_facet[f as usize] = r;
         p.repairs.orphan_regions += 1;
-        push_neighbors(input, params, &mut p, &mut heap, f, r);
-        drain(input, params, &mut p, &mut heap);
+        push_neighbors(input, params, Guard::Strict, &mut p, &mut heap, f, r);
+        drain(input, params, Guard::Strict, &mut p, &mut heap);
     }
     repair_disks(input, &mut p);
     p
 }
 
-fn may_join(input: &DecompositionInput<'_>, params: &PartitionParams, g: u32, h: u32) -> bool {
-    !params.crease_guard
-        || input.geometry[h as usize]
-            .normal
-            .dot(input.geometry[g as usize].normal)
-            >= input.cos_epsilon
+/// Which crease guard a flood applies.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Guard {
+    /// n_h · n_g ≥ cos ε.
+    Strict,
+    /// n_h · n_g ≥ cos 2ε, and n_h · n_j ≥ cos 2ε for every edge neighbour j of h already in the
+    /// region: every edge inside the region still has a dihedral angle of at most 2ε.
+    Relaxed,
+}
+
+fn may_join(
+    input: &DecompositionInput<'_>,
+    params: &PartitionParams,
+    guard: Guard,
+    p: &Partition,
+    r: u32,
+    h: u32,
+) -> bool {
+    if !params.crease_guard {
+        return true;
+    }
+    let g = p.region_generator[r as usize];
+    let nh = input.geometry[h as usize].normal;
+    let cos = input.cos_epsilon;
+    match guard {
+        Guard::Strict => nh.dot(input.geometry[g as usize].normal) >= cos,
+        Guard::Relaxed => {
+            let cos2 = 2.0 * cos * cos - 1.0;
+            nh.dot(input.geometry[g as usize].normal) >= cos2
+                && input.topology.neighbors[h as usize].iter().all(|&j| {
+                    j == NO_FACET
+                        || p.region_of_facet[j as usize] != r
+                        || nh.dot(input.geometry[j as usize].normal) >= cos2
+                })
+        }
+    }
 }
 
 fn push_neighbors(
     input: &DecompositionInput<'_>,
     params: &PartitionParams,
+    guard: Guard,
     p: &mut Partition,
     heap: &mut BinaryHeap<Key>,
     h: u32,
@@ -178,7 +205,7 @@ fn push_neighbors(
     for &k in &input.topology.neighbors[h as usize] {
         if k != NO_FACET
             && p.region_of_facet[k as usize] == UNASSIGNED
-            && may_join(input, params, g, k)
+            && may_join(input, params, guard, p, r, k)
         {
             let d = m.linf(input.geometry[k as usize].centroid);
             heap.push(Reverse((OrdF64(d), r, k)));
@@ -189,15 +216,23 @@ fn push_neighbors(
 fn drain(
     input: &DecompositionInput<'_>,
     params: &PartitionParams,
+    guard: Guard,
     p: &mut Partition,
     heap: &mut BinaryHeap<Key>,
 ) {
     while let Some(Reverse((_, r, h))) = heap.pop() {
-        if p.region_of_facet[h as usize] != UNASSIGNED {
+        // The relaxed guard depends on the region's facets around h, which may have grown since
+        // the push: check again.
+        if p.region_of_facet[h as usize] != UNASSIGNED
+            || (guard == Guard::Relaxed && !may_join(input, params, guard, p, r, h))
+        {
             continue;
         }
         p.region_of_facet[h as usize] = r;
-        push_neighbors(input, params, p, heap, h, r);
+        if guard == Guard::Relaxed {
+            p.repairs.relaxed_facets += 1;
+        }
+        push_neighbors(input, params, guard, p, heap, h, r);
     }
 }
 

@@ -2,18 +2,18 @@
 //! triangle surface, with the same quality measures as the `output` object of `remesh`.
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use rectmesh::PolyMesh;
 use rectmesh::components::FacetGeometry;
-use rectmesh::io::{Format, LoadedMesh, load, load_polygon_mesh, write_atomically};
+use rectmesh::io::{Format, LoadedMesh, load, load_polygon_mesh};
 use rectmesh::meshing::quality::{OutputQuality, QualityParams, output_quality};
 use rectmesh::metric::MetricParams;
 use rectmesh::topology::Topology;
 use serde::Serialize;
 
 use crate::report::InputReport;
-use crate::run::CliError;
+use crate::run::{CliError, check_not_input, write_file};
 
 /// Arguments of `rectmesh inspect`.
 #[derive(Debug, clap::Args)]
@@ -72,22 +72,6 @@ pub struct InspectParams {
     pub right_angle_tolerance_deg: f64,
 }
 
-/// Refuses to write `output` over one of `inputs`.
-fn check_not_inputs(output: &Path, inputs: &[&Path]) -> Result<(), CliError> {
-    let Ok(out) = output.canonicalize() else {
-        return Ok(());
-    };
-    for input in inputs {
-        if input.canonicalize().is_ok_and(|i| i == out) {
-            return Err(CliError::Usage(format!(
-                "refusing to overwrite the input {} with an output",
-                input.display()
-            )));
-        }
-    }
-    Ok(())
-}
-
 /// Runs `rectmesh inspect`.
 pub fn inspect(args: &InspectArgs, quiet: bool) -> Result<(), CliError> {
     MetricParams {
@@ -98,7 +82,7 @@ pub fn inspect(args: &InspectArgs, quiet: bool) -> Result<(), CliError> {
     .map_err(|e| CliError::Usage(format!("--epsilon: {e}")))?;
     let inputs = [args.polymesh.as_path(), args.reference.as_path()];
     if let Some(path) = &args.report {
-        check_not_inputs(path, &inputs)?;
+        check_not_input(path, &inputs)?;
     }
 
     let LoadedMesh {
@@ -138,12 +122,7 @@ pub fn inspect(args: &InspectArgs, quiet: bool) -> Result<(), CliError> {
     };
     let json = serde_json::to_string_pretty(&report).expect("the report serialises");
     if let Some(path) = &args.report {
-        write_atomically(path, |w| w.write_all(json.as_bytes())).map_err(|source| {
-            CliError::Output {
-                path: path.clone(),
-                source,
-            }
-        })?;
+        write_file(path, &inputs, |w| w.write_all(json.as_bytes()))?;
     }
     if args.json {
         println!("{json}");
@@ -201,7 +180,7 @@ mod tests {
 
     /// A 2×1 grid of unit quads in z = 0 written as `quads.obj`, and its triangulation as
     /// `reference.off`.
-    fn files(dir: &Path) -> (PathBuf, PathBuf) {
+    fn files(dir: &std::path::Path) -> (PathBuf, PathBuf) {
         let positions: Vec<DVec3> = [
             [0.0, 0.0, 0.0],
             [1.0, 0.0, 0.0],

@@ -3,6 +3,7 @@
 //! Exit codes: 0 success; 2 usage error (bad flags or values); 3 the input mesh was refused;
 //! 4 an output could not be written; 1 anything else.
 
+mod inspect;
 mod progress;
 mod report;
 mod run;
@@ -14,6 +15,9 @@ use std::process::ExitCode;
 const EXAMPLES: &str = "\
 Examples:
   rectmesh                                   remesh the built-in CAD-like part into ./rectmesh-out/
+  rectmesh remesh part.obj -o part-quads.obj --report report.json
+  rectmesh remesh scan.ply -o out.ply --epsilon 10 --beta 0.25 --threads 2 --quiet
+  rectmesh inspect other-tool.obj --reference part.obj --report theirs.json
   rectmesh remesh part.obj --until metric --report report.json --metric-csv metric.csv
   rectmesh remesh part.obj --until decomposition --alpha 0.5 --energy-csv energy.csv
   rectmesh remesh scan.ply --until metric --epsilon 10 --smooth-normals --threads 2
@@ -39,27 +43,50 @@ enum Command {
     /// Remesh a triangle mesh (OBJ, OFF, PLY or STL).
     #[command(after_help = EXAMPLES)]
     Remesh(RemeshArgs),
+    /// Measure any polygon mesh against a reference triangle surface (the `output` figures of
+    /// `remesh`), to compare remeshers on equal terms.
+    #[command(after_help = EXAMPLES)]
+    Inspect(inspect::InspectArgs),
     /// Write a built-in shape as a triangle mesh.
     #[command(after_help = EXAMPLES)]
     Shape(ShapeArgs),
 }
 
 /// The stage after which `remesh` stops.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, ValueEnum)]
 enum Until {
     /// The per-facet anisotropic rectangular metric (paper §3).
     Metric,
     /// Greedy generator placement (paper §4).
     Decomposition,
+    /// The discrete Voronoi partition and its polygon mesh, without the short-edge collapse.
+    Partition,
+    /// The whole method (the default).
+    Mesh,
 }
 
 #[derive(Debug, clap::Args)]
 struct RemeshArgs {
     /// The input triangle mesh.
     input: PathBuf,
+    /// The output polygon mesh (.obj, .off or .ply; never the input).
+    #[arg(short, long, value_name = "OUT")]
+    output: Option<PathBuf>,
     /// Stop after this stage.
-    #[arg(long, value_enum)]
+    #[arg(long, value_enum, default_value_t = Until::Mesh)]
     until: Until,
+    /// β: collapse polygon edges shorter than β in the local metric (unit: the rectangle's
+    /// half-side), in [0, 1).
+    #[arg(
+        long,
+        default_value_t = 0.25,
+        value_name = "B",
+        allow_negative_numbers = true
+    )]
+    beta: f64,
+    /// Write one row per output polygon (`polygon,region,generator_facet,corners,area`) here.
+    #[arg(long, value_name = "FILE.csv")]
+    polygon_csv: Option<PathBuf>,
     /// ε, the normal-deviation tolerance in degrees, in (0, 90).
     #[arg(
         long,
@@ -140,6 +167,7 @@ fn main() -> ExitCode {
         None => run::default_job(cli.quiet),
         Some(Command::Remesh(args)) => run::remesh(&args, cli.quiet),
         Some(Command::Shape(args)) => run::shape(&args, cli.quiet),
+        Some(Command::Inspect(args)) => inspect::inspect(&args, cli.quiet),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -14,6 +14,39 @@ pub struct Report {
     pub metric: MetricSummary,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub decomposition: Option<DecompositionSummary>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub meshing: Option<MeshingSummary>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub output: Option<OutputReport>,
+}
+
+/// The `meshing` object: what the partition, extraction and collapse did.
+#[derive(Debug, Serialize)]
+pub struct MeshingSummary {
+    /// β of the collapse (0 when stopped at the partition).
+    pub beta: f64,
+    /// Regions of the partition (= polygons).
+    pub regions: usize,
+    pub repairs: rectmesh::meshing::partition::PartitionRepairs,
+    pub extraction: rectmesh::meshing::extract::ExtractionStats,
+    pub collapse: rectmesh::meshing::collapse::CollapseStats,
+}
+
+/// The `output` object: the quality figures of the polygon mesh and where it was written.
+#[derive(Debug, Serialize)]
+pub struct OutputReport {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub path: Option<String>,
+    #[serde(flatten)]
+    pub quality: rectmesh::meshing::quality::OutputQuality,
+    pub timings_s: OutputTimings,
+}
+
+/// `output.timings_s`: the meshing stage and the whole run, seconds.
+#[derive(Debug, Default, Serialize)]
+pub struct OutputTimings {
+    pub meshing: f64,
+    pub total: f64,
 }
 
 /// The `decomposition` object of the report.
@@ -97,6 +130,7 @@ pub struct ParamsReport {
     pub alpha: f64,
     pub seed: u64,
     pub relocate_fraction: f64,
+    pub beta: f64,
 }
 
 #[derive(Debug, Default, Serialize)]
@@ -105,6 +139,10 @@ pub struct Timings {
     pub metric: f64,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub decomposition: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub meshing: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub write: Option<f64>,
     pub total: f64,
 }
 
@@ -203,6 +241,28 @@ pub fn write_metric_csv(
             m.v.y,
             m.v.z
         )?;
+    }
+    w.flush()
+}
+
+/// Writes one row per output polygon: `polygon,region,generator_facet,corners,area`, the generator
+/// facet numbered as in the input file (like the metric CSV), `corners` its non-flat vertices and
+/// `area` its Newell area.
+pub fn write_polygon_csv(
+    out: &mut dyn Write,
+    meshing: &rectmesh::meshing::Meshing,
+    facet_origin: &[u32],
+) -> std::io::Result<()> {
+    let flat = rectmesh::meshing::quality::QualityParams::default().flat_tolerance_deg;
+    let mut w = std::io::BufWriter::new(out);
+    writeln!(w, "polygon,region,generator_facet,corners,area")?;
+    for (p, &g) in meshing.partition.region_generator.iter().enumerate() {
+        let corners = rectmesh::meshing::quality::interior_angles_deg(&meshing.mesh, p)
+            .iter()
+            .filter(|a| (*a - 180.0).abs() > flat)
+            .count();
+        let area = 0.5 * rectmesh::polymesh::newell_vector(meshing.mesh.polygon_points(p)).length();
+        writeln!(w, "{p},{p},{},{corners},{area}", facet_origin[g as usize])?;
     }
     w.flush()
 }

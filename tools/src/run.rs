@@ -1,13 +1,16 @@
 //! The commands.
 
 use crate::report::{
-    DecompositionSummary, InputReport, MetricSummary, ParamsReport, Report, Timings,
-    write_energy_csv, write_metric_csv,
+    DecompositionSummary, InputReport, MeshingSummary, MetricSummary, OutputReport, OutputTimings,
+    ParamsReport, Report, Timings, write_energy_csv, write_metric_csv, write_polygon_csv,
 };
 use crate::{RemeshArgs, ShapeArgs, Until};
+use rectmesh::PolyMesh;
 use rectmesh::components::{FacetGeometry, FacetId};
 use rectmesh::decomposition::{DecompositionParams, EnergyParams};
 use rectmesh::io::{IntakeReport, LoadedMesh, MeshError, write_atomically, write_tri_mesh};
+use rectmesh::meshing::MeshingParams;
+use rectmesh::meshing::quality::{QualityParams, output_quality};
 use rectmesh::metric::MetricParams;
 use rectmesh::shapes::{Shape, ShapeParams, generate};
 use rectmesh::smoothing::SmoothingParams;
@@ -42,26 +45,29 @@ impl CliError {
     }
 }
 
-/// Refuses an output path that is the input file itself.
-fn check_not_input(output: &Path, input: Option<&Path>) -> Result<(), CliError> {
-    let Some(input) = input else { return Ok(()) };
-    if let (Ok(a), Ok(b)) = (output.canonicalize(), input.canonicalize())
-        && a == b
-    {
-        return Err(CliError::Usage(format!(
-            "refusing to overwrite the input {} with an output",
-            input.display()
-        )));
+/// Refuses an output path that is one of the input files.
+pub(crate) fn check_not_input(output: &Path, inputs: &[&Path]) -> Result<(), CliError> {
+    let Ok(out) = output.canonicalize() else {
+        return Ok(());
+    };
+    for input in inputs {
+        if input.canonicalize().is_ok_and(|i| i == out) {
+            return Err(CliError::Usage(format!(
+                "refusing to overwrite the input {} with an output",
+                input.display()
+            )));
+        }
     }
     Ok(())
 }
 
-fn write_file(
+/// Writes `path` atomically, refusing to overwrite any of `inputs`.
+pub(crate) fn write_file(
     path: &Path,
-    input: Option<&Path>,
+    inputs: &[&Path],
     write: impl FnOnce(&mut dyn std::io::Write) -> std::io::Result<()>,
 ) -> Result<(), CliError> {
-    check_not_input(path, input)?;
+    check_not_input(path, inputs)?;
     write_atomically(path, write).map_err(|source| CliError::Output {
         path: path.into(),
         source,
@@ -73,6 +79,9 @@ struct RunOutcome {
     report: Report,
     csv: Vec<u8>,
     energy_csv: Vec<u8>,
+    /// The polygon mesh, when the run reached the partition.
+    mesh: Option<PolyMesh>,
+    polygon_csv: Vec<u8>,
 }
 
 struct RunInput {
@@ -87,6 +96,7 @@ struct RunInput {
     quiet: bool,
     started: Instant,
     want_csv: bool,
+    beta: f64,
 }
 
 fn run_pipeline(run: RunInput) -> Result<RunOutcome, CliError> {
@@ -98,9 +108,15 @@ fn run_pipeline(run: RunInput) -> Result<RunOutcome, CliError> {
         smoothing: run.smoothing,
         threads: run.threads,
         decomposition: run.decomposition,
+        meshing: MeshingParams {
+            beta: run.beta,
+            ..MeshingParams::default()
+        },
         until: match run.until {
             Until::Metric => Stage::Metric,
             Until::Decomposition => Stage::Decomposition,
+            Until::Partition => Stage::Partition,
+            Until::Mesh => Stage::Mesh,
         },
     };
     let LoadedMesh {
@@ -156,6 +172,48 @@ fn run_pipeline(run: RunInput) -> Result<RunOutcome, CliError> {
     let decomposition_seconds = decomposition
         .as_ref()
         .map(|_| session.decomposition().seconds);
+    let meshing_seconds = session.meshing().seconds;
+    let mut polygon_csv = Vec::new();
+    let (meshing, output, poly) = match session.meshing().meshing.as_ref() {
+        Some(m) if run.until >= Until::Partition => {
+            let surface = session.surface();
+            // Deviation is measured against the input's own normals, smoothed or not.
+            let reference = FacetGeometry::of_mesh(&surface.mesh, &surface.topology);
+            let quality = output_quality(
+                &surface.mesh,
+                &reference,
+                &m.mesh,
+                Some(&m.partition.region_of_facet),
+                &QualityParams {
+                    epsilon_deg: run.epsilon_deg,
+                    ..QualityParams::default()
+                },
+            );
+            write_polygon_csv(&mut polygon_csv, m, &facet_origin)
+                .expect("writing to memory succeeds");
+            let summary = MeshingSummary {
+                beta: if run.until == Until::Mesh {
+                    run.beta
+                } else {
+                    0.0
+                },
+                regions: m.partition.region_count(),
+                repairs: m.partition.repairs,
+                extraction: m.extraction.stats,
+                collapse: m.collapse,
+            };
+            let output = OutputReport {
+                path: None,
+                quality,
+                timings_s: OutputTimings {
+                    meshing: meshing_seconds,
+                    total: 0.0,
+                },
+            };
+            (Some(summary), Some(output), Some(m.mesh.clone()))
+        }
+        _ => (None, None, None),
+    };
     let report = Report {
         input: InputReport::new(run.label, &intake, facets, vertices),
         params: ParamsReport {
@@ -166,7 +224,10 @@ fn run_pipeline(run: RunInput) -> Result<RunOutcome, CliError> {
             until: match run.until {
                 Until::Metric => "metric",
                 Until::Decomposition => "decomposition",
+                Until::Partition => "partition",
+                Until::Mesh => "mesh",
             },
+            beta: run.beta,
             alpha: run.decomposition.energy.alpha,
             seed: run.decomposition.seed,
             relocate_fraction: run.decomposition.relocate_fraction,
@@ -175,16 +236,31 @@ fn run_pipeline(run: RunInput) -> Result<RunOutcome, CliError> {
             load: run.load_seconds,
             metric: metric_report.seconds,
             decomposition: decomposition_seconds,
+            meshing: meshing.as_ref().map(|_| meshing_seconds),
+            write: None,
             total: run.started.elapsed().as_secs_f64(),
         },
         metric: MetricSummary::new(&metrics, &metric_report.stats, mean_area),
         decomposition,
+        meshing,
+        output,
     };
     Ok(RunOutcome {
         report,
         csv,
         energy_csv,
+        mesh: poly,
+        polygon_csv,
     })
+}
+
+/// Stamps the total time, at the end of the run, into the report's timings.
+fn finish_timings(report: &mut Report, started: Instant) {
+    let total = started.elapsed().as_secs_f64();
+    report.timings_s.total = total;
+    if let Some(o) = report.output.as_mut() {
+        o.timings_s.total = total;
+    }
 }
 
 fn facet_geometry(session: &mut Session) -> Vec<FacetGeometry> {
@@ -225,7 +301,22 @@ fn summary(report: &Report) -> String {
         m.floods,
         report.input.facets,
     );
-    metric + &decomposition
+    let output = report.output.as_ref().map_or(String::new(), |o| {
+        let q = &o.quality;
+        format!(
+            "\nmesh in {:.2} s: {} polygons, {} vertices, {:.0}% near-rectangles, {} T-junctions; normal deviation mean {:.1}°, p95 {:.1}°, {:.1}% of the area within ε{}",
+            o.timings_s.meshing,
+            q.polygons,
+            q.vertices,
+            100.0 * q.near_rectangles,
+            q.t_junctions,
+            q.normal_deviation_deg.mean,
+            q.normal_deviation_deg.p95,
+            100.0 * q.area_fraction_within_epsilon,
+            o.path.as_ref().map_or(String::new(), |p| format!(" → {p}")),
+        )
+    });
+    metric + &decomposition + &output
 }
 
 fn smoothing_of(enabled: bool, strength: f64) -> Result<Option<SmoothingParams>, CliError> {
@@ -292,11 +383,42 @@ pub fn remesh(args: &RemeshArgs, quiet: bool) -> Result<(), CliError> {
             "--energy-csv needs --until decomposition".into(),
         ));
     }
-    for out in [&args.report, &args.metric_csv, &args.energy_csv]
-        .into_iter()
-        .flatten()
+    if !(0.0..1.0).contains(&args.beta) {
+        return Err(CliError::Usage(format!(
+            "--beta must lie in [0, 1), got {}",
+            args.beta
+        )));
+    }
+    let meshes = args.until >= Until::Partition;
+    if !meshes && (args.output.is_some() || args.polygon_csv.is_some()) {
+        return Err(CliError::Usage(
+            "-o and --polygon-csv need --until partition or mesh".into(),
+        ));
+    }
+    if meshes && args.output.is_none() && args.report.is_none() && !args.json {
+        return Err(CliError::Usage(
+            "remesh needs -o OUT (or --report FILE / --json for figures only)".into(),
+        ));
+    }
+    if let Some(out) = &args.output {
+        rectmesh::io::Format::from_path(out).map_err(|_| {
+            CliError::Usage(format!(
+                "-o {}: the output extension must be .obj, .off, .ply or .stl",
+                out.display()
+            ))
+        })?;
+    }
+    for out in [
+        &args.report,
+        &args.metric_csv,
+        &args.energy_csv,
+        &args.output,
+        &args.polygon_csv,
+    ]
+    .into_iter()
+    .flatten()
     {
-        check_not_input(out, Some(&args.input))?;
+        check_not_input(out, &[&args.input])?;
     }
     let loaded = rectmesh::io::load(&args.input)?;
     let load_seconds = started.elapsed().as_secs_f64();
@@ -312,18 +434,31 @@ pub fn remesh(args: &RemeshArgs, quiet: bool) -> Result<(), CliError> {
         quiet,
         started,
         want_csv: args.metric_csv.is_some(),
+        beta: args.beta,
     })?;
+    let mut outcome = outcome;
+    if let (Some(path), Some(mesh)) = (&args.output, &outcome.mesh) {
+        check_not_input(path, &[&args.input])?;
+        let t = Instant::now();
+        rectmesh::io::write_polygon_mesh(path, &mesh.positions, &mesh.polygons)?;
+        outcome.report.timings_s.write = Some(t.elapsed().as_secs_f64());
+        if let Some(o) = outcome.report.output.as_mut() {
+            o.path = Some(path.display().to_string());
+        }
+    }
+    finish_timings(&mut outcome.report, started);
+    if let Some(path) = &args.polygon_csv {
+        write_file(path, &[&args.input], |w| w.write_all(&outcome.polygon_csv))?;
+    }
     if let Some(path) = &args.metric_csv {
-        write_file(path, Some(&args.input), |w| w.write_all(&outcome.csv))?;
+        write_file(path, &[&args.input], |w| w.write_all(&outcome.csv))?;
     }
     if let Some(path) = &args.energy_csv {
-        write_file(path, Some(&args.input), |w| {
-            w.write_all(&outcome.energy_csv)
-        })?;
+        write_file(path, &[&args.input], |w| w.write_all(&outcome.energy_csv))?;
     }
     let json = serde_json::to_string_pretty(&outcome.report).expect("the report serialises");
     if let Some(path) = &args.report {
-        write_file(path, Some(&args.input), |w| w.write_all(json.as_bytes()))?;
+        write_file(path, &[&args.input], |w| w.write_all(json.as_bytes()))?;
     }
     if args.json {
         println!("{json}");
@@ -375,7 +510,7 @@ pub fn shape(args: &ShapeArgs, quiet: bool) -> Result<(), CliError> {
     Ok(())
 }
 
-/// `rectmesh` with no arguments: every stage built so far on the built-in CAD-like part, outputs in
+/// `rectmesh` with no arguments: the whole method on the built-in CAD-like part, outputs in
 /// `./rectmesh-out/`.
 pub fn default_job(quiet: bool) -> Result<(), CliError> {
     let started = Instant::now();
@@ -406,25 +541,39 @@ pub fn default_job(quiet: bool) -> Result<(), CliError> {
         epsilon_deg: 15.0,
         smoothing: None,
         threads: None,
-        until: Until::Decomposition,
+        until: Until::Mesh,
         decomposition: DecompositionParams::default(),
         load_seconds: started.elapsed().as_secs_f64(),
         quiet,
         started,
         want_csv: true,
+        beta: MeshingParams::default().beta,
     })?;
+    let mut outcome = outcome;
+    let mesh_path = dir.join("remeshed-cad-part.obj");
+    let polygon_path = dir.join("polygons.csv");
+    if let Some(mesh) = &outcome.mesh {
+        rectmesh::io::write_polygon_mesh(&mesh_path, &mesh.positions, &mesh.polygons)?;
+        if let Some(o) = outcome.report.output.as_mut() {
+            o.path = Some(mesh_path.display().to_string());
+        }
+    }
+    finish_timings(&mut outcome.report, started);
+    write_file(&polygon_path, &[], |w| w.write_all(&outcome.polygon_csv))?;
     let report_path = dir.join("report.json");
     let csv_path = dir.join("metric.csv");
     let energy_path = dir.join("energy.csv");
     let json = serde_json::to_string_pretty(&outcome.report).expect("the report serialises");
-    write_file(&report_path, None, |w| w.write_all(json.as_bytes()))?;
-    write_file(&csv_path, None, |w| w.write_all(&outcome.csv))?;
-    write_file(&energy_path, None, |w| w.write_all(&outcome.energy_csv))?;
+    write_file(&report_path, &[], |w| w.write_all(json.as_bytes()))?;
+    write_file(&csv_path, &[], |w| w.write_all(&outcome.csv))?;
+    write_file(&energy_path, &[], |w| w.write_all(&outcome.energy_csv))?;
     if !quiet {
         println!("{}", summary(&outcome.report));
         println!("wrote:");
         for (path, what) in [
             (&input_path, "the input triangle mesh"),
+            (&mesh_path, "the remeshed polygon mesh"),
+            (&polygon_path, "one row per polygon (CSV)"),
             (&report_path, "the JSON report"),
             (&csv_path, "the per-facet metric (CSV)"),
             (&energy_path, "the energy log of the decomposition (CSV)"),
