@@ -86,15 +86,17 @@ fn half_cylinder_is_axis_strips() {
     assert_valid(&p, &m, "cylinder.off");
     let q = quality(&p, &m, 15.0);
     assert!(q.near_rectangles >= 0.8, "{q:?}");
-    // Each strip spans the length 3 along z: its long side is axis-parallel.
+    // Each strip spans the whole length 3 of the patch along its axis.
+    let (lo, hi) = p.mesh.bounds().unwrap();
+    let extent = hi - lo;
+    let axis = (0..3)
+        .min_by(|&a, &b| (extent[a] - 3.0).abs().total_cmp(&(extent[b] - 3.0).abs()))
+        .unwrap();
     for poly in 0..m.mesh.polygons.len() {
-        let pts: Vec<_> = m.mesh.polygon_points(poly).collect();
-        let (lo, hi) = pts
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-                (lo.min(p.z), hi.max(p.z))
-            });
-        assert!(hi - lo > 2.9, "polygon {poly} spans z {lo}..{hi}");
+        let along: Vec<f64> = m.mesh.polygon_points(poly).map(|p| p[axis]).collect();
+        let span = along.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+            - along.iter().copied().fold(f64::INFINITY, f64::min);
+        assert!(span > 2.9, "polygon {poly} spans {span} along the axis");
     }
     assert!(q.area_fraction_within_epsilon >= 0.95, "{q:?}");
 }
@@ -122,8 +124,9 @@ fn box_has_zero_deviation_and_no_t_junction() {
     assert_eq!(q.near_rectangles, 1.0);
 }
 
-/// Capped cylinder: the side strips have aspect ratio near H / (2r·sin ε) (each strip spans 2ε of
-/// arc, so its width is the chord 2r·sin ε).
+/// Capped cylinder: the side strips (the polygons spanning the whole height) have aspect ratio
+/// near H / (2r·sin ε): each spans about 2ε of arc, so its width is the chord 2r·sin ε. Orphan
+/// slivers the decomposition leaves between strips are regions of their own and not strips.
 #[test]
 fn capped_cylinder_side_aspect() {
     let mesh = shape(Shape::CappedCylinder, 48, 0.0);
@@ -147,7 +150,9 @@ fn capped_cylinder_side_aspect() {
                         .map(move |b| glam::DVec2::new(a.x - b.x, a.y - b.y).length())
                 })
                 .fold(0.0, f64::max);
-            side.push(span / width);
+            if span > 0.99 * h {
+                side.push(span / width);
+            }
         }
     }
     assert!(!side.is_empty());
@@ -173,4 +178,91 @@ fn ellipsoid_polygon_count_grows_as_epsilon_shrinks() {
         })
         .collect();
     assert!(counts[0] < counts[1] && counts[1] < counts[2], "{counts:?}");
+}
+
+/// Metric, decomposition (lazy re-costing, stopped after `budget` operators at most) and meshing.
+fn remesh_budget(mesh_in: TriMesh, epsilon_deg: f64, budget: usize) -> (Prepared, Meshing, bool) {
+    use rectmesh::decomposition::Recosting;
+    let p = Prepared::new(mesh_in, epsilon_deg, 2);
+    let (meshing, converged) = {
+        let input = p.input();
+        let params = DecompositionParams {
+            recosting: Recosting::Lazy,
+            ..DecompositionParams::default()
+        };
+        let mut g = Greedy::new(&input, params);
+        g.step(&input, budget);
+        let generators: Vec<u32> = g
+            .generators()
+            .iter()
+            .map(|&c| g.candidates().list[c as usize].facet)
+            .collect();
+        (
+            mesh(&input, &generators, &MeshingParams::default()),
+            g.converged(),
+        )
+    };
+    (p, meshing, converged)
+}
+
+/// Edges inside a region (both facets in it) whose dihedral angle exceeds `limit_deg`.
+fn creases_inside_regions(p: &Prepared, m: &Meshing, limit_deg: f64) -> usize {
+    let cos = limit_deg.to_radians().cos();
+    let region = &m.partition.region_of_facet;
+    let mut count = 0;
+    for (f, nb) in p.topology.neighbors.iter().enumerate() {
+        for &k in nb {
+            if k != rectmesh::topology::NO_FACET
+                && (f as u32) < k
+                && region[f] == region[k as usize]
+                && p.geometry[f].normal.dot(p.geometry[k as usize].normal) < cos - 1e-12
+            {
+                count += 1;
+            }
+        }
+    }
+    count
+}
+
+/// fandisk at ε = 15°: no polygon spans a crease sharper than 2ε.
+#[test]
+fn fandisk_polygons_do_not_span_creases() {
+    let Some(path) = common::mesh_path("fandisk.off") else {
+        return;
+    };
+    let (p, m, converged) =
+        remesh_budget(rectmesh::io::load(&path).unwrap().mesh, 15.0, usize::MAX);
+    assert!(converged);
+    assert_valid(&p, &m, "fandisk");
+    assert_eq!(creases_inside_regions(&p, &m, 30.0), 0);
+    let q = quality(&p, &m, 15.0);
+    assert!(q.area_fraction_within_epsilon >= 0.95, "{q:?}");
+}
+
+/// Every shared mesh but amo gives a valid polygon mesh, and, where the decomposition converged,
+/// at least 95% of its area within ε. The meshes of more than 25K facets (elephant, sphere) stop
+/// the decomposition after 300 operators, which leaves much of their surface to the orphan passes of
+/// the partition: a harder case for the validity of the meshing, not an easier one. amo (180K
+/// facets) needs minutes for its metric alone in a debug build; `rectmesh-bench` runs it.
+#[test]
+fn every_shared_mesh_gives_a_valid_polygon_mesh() {
+    for path in common::all_mesh_paths() {
+        if path.file_name().is_some_and(|n| n == "amo.off") {
+            continue;
+        }
+        let mesh = rectmesh::io::load(&path).unwrap().mesh;
+        let budget = if mesh.facet_count() > 25_000 {
+            300
+        } else {
+            usize::MAX
+        };
+        let what = path.display().to_string();
+        let (p, m, converged) = remesh_budget(mesh, 15.0, budget);
+        assert_valid(&p, &m, &what);
+        assert_eq!(creases_inside_regions(&p, &m, 30.0), 0, "{what}");
+        if converged {
+            let q = quality(&p, &m, 15.0);
+            assert!(q.area_fraction_within_epsilon >= 0.95, "{what}: {q:?}");
+        }
+    }
 }

@@ -8,13 +8,17 @@
 //! nevertheless edge-connected by construction.
 //!
 //! **Crease guard** (`notes/algorithm.md` §4.1). A facet h may join g's region only if
-//! n_h · n_g ≥ cos ε, the predicate of the tolerance region B(g, ε). Every facet of a region is then
-//! within ε of its generator's normal, so no region spans a crease sharper than 2ε. Facets left
-//! over (orphans the decomposition left where no placed metric fits) are flooded in a second pass
-//! under a relaxed guard: n_h · n_g ≥ cos 2ε, and the dihedral angle between h and each of its
-//! neighbours already in the region at most 2ε, so no edge inside a region is sharper than 2ε
-//! either way. In a third pass, each facet still unassigned (the smallest first) seeds a new
-//! region with its own metric under the strict guard, until every facet is assigned.
+//! n_h · n̄_g ≥ cos ε, where n̄_g is the normal of g's metric (the average normal of B(g, ε)). Every
+//! facet of a region is then within ε of one normal, so no region spans a crease sharper than 2ε;
+//! n̄_g rather than g's own normal centres that cone on the region, whose polygon normal is close
+//! to n̄_g (torus.stl at ε = 15° with the lazy decomposition: 94.3% of the area within ε with n_g,
+//! at least 95% with n̄_g). Facets left
+//! over (orphans the decomposition left where no placed metric fits) may be flooded in a second
+//! pass under a relaxed guard (off by default, [`PartitionParams::relaxed_pass`]): n_h · n̄_g ≥
+//! cos 2ε, and the dihedral angle between h and each of its neighbours already in the region at
+//! most 2ε, so no edge inside a region is sharper than 2ε either way. In a third pass, each facet
+//! still unassigned (the smallest first) seeds a new region with its own metric under the strict
+//! guard, until every facet is assigned.
 //!
 //! **Repair** (§4.2). A region is a topological disk when it is edge-connected, its Euler
 //! characteristic χ = V − E + F is 1 and no vertex is a pinch (its fan meets the region in two or
@@ -38,13 +42,21 @@ pub const UNASSIGNED: u32 = u32::MAX;
 /// Parameters of the partition.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PartitionParams {
-    /// Keep every facet of a region within ε of its generator's normal (the crease guard).
+    /// Keep every facet of a region within ε of its generator's metric normal (the crease guard).
     pub crease_guard: bool,
+    /// Let the regions grow into leftover facets under the relaxed guard (second pass) before
+    /// orphans seed regions of their own. Off by default: it trades normal accuracy for fewer
+    /// polygons (bunny at ε = 15°: 1,109 instead of 1,571 polygons, but 89% instead of 97% of the
+    /// area within ε).
+    pub relaxed_pass: bool,
 }
 
 impl Default for PartitionParams {
     fn default() -> Self {
-        PartitionParams { crease_guard: true }
+        PartitionParams {
+            crease_guard: true,
+            relaxed_pass: false,
+        }
     }
 }
 
@@ -131,7 +143,7 @@ pub fn partition(
     // Second pass: the regions grow into the facets left over under the relaxed guard.
     for f in 0..n as u32 {
         let r = p.region_of_facet[f as usize];
-        if r != UNASSIGNED {
+        if r != UNASSIGNED && params.relaxed_pass {
             push_neighbors(input, params, Guard::Relaxed, &mut p, &mut heap, f, r);
         }
     }
@@ -153,12 +165,12 @@ pub fn partition(
     p
 }
 
-/// Which crease guard a flood applies.
+/// Which crease guard a flood applies, n̄_g being the metric normal of the region's generator.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Guard {
-    /// n_h · n_g ≥ cos ε.
+    /// n_h · n̄_g ≥ cos ε.
     Strict,
-    /// n_h · n_g ≥ cos 2ε, and n_h · n_j ≥ cos 2ε for every edge neighbour j of h already in the
+    /// n_h · n̄_g ≥ cos 2ε, and n_h · n_j ≥ cos 2ε for every edge neighbour j of h already in the
     /// region: every edge inside the region still has a dihedral angle of at most 2ε.
     Relaxed,
 }
@@ -176,12 +188,13 @@ fn may_join(
     }
     let g = p.region_generator[r as usize];
     let nh = input.geometry[h as usize].normal;
+    let ng = input.metrics[g as usize].normal;
     let cos = input.cos_epsilon;
     match guard {
-        Guard::Strict => nh.dot(input.geometry[g as usize].normal) >= cos,
+        Guard::Strict => nh.dot(ng) >= cos,
         Guard::Relaxed => {
             let cos2 = 2.0 * cos * cos - 1.0;
-            nh.dot(input.geometry[g as usize].normal) >= cos2
+            nh.dot(ng) >= cos2
                 && input.topology.neighbors[h as usize].iter().all(|&j| {
                     j == NO_FACET
                         || p.region_of_facet[j as usize] != r
