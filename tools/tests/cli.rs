@@ -155,7 +155,13 @@ fn no_arguments_runs_the_default_job() {
     let o = rectmesh(&[], dir.path());
     assert!(o.status.success(), "{}", stderr(&o));
     let out = String::from_utf8_lossy(&o.stdout);
-    for file in ["report.json", "metric.csv", "energy.csv"] {
+    for file in [
+        "report.json",
+        "metric.csv",
+        "energy.csv",
+        "remeshed-cad-part.obj",
+        "polygons.csv",
+    ] {
         assert!(
             dir.path().join("rectmesh-out").join(file).is_file(),
             "{file} written"
@@ -287,4 +293,160 @@ fn energy_csv_needs_the_decomposition() {
         dir.path(),
     );
     assert_eq!(o.status.code(), Some(2));
+}
+
+fn read_json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+#[test]
+fn remesh_writes_the_polygon_mesh_and_inspect_reproduces_its_figures() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    assert!(
+        rectmesh(&["shape", "cad-part", "-o", "part.obj"], d)
+            .status
+            .success()
+    );
+    let o = rectmesh(
+        &[
+            "remesh",
+            "part.obj",
+            "-o",
+            "quads.obj",
+            "--report",
+            "r.json",
+            "--polygon-csv",
+            "p.csv",
+        ],
+        d,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let summary = String::from_utf8_lossy(&o.stdout);
+    assert!(summary.contains("polygons"), "{summary}");
+    let report = read_json(&d.join("r.json"));
+    let out = &report["output"];
+    for key in [
+        "polygons",
+        "vertices",
+        "degree_histogram",
+        "near_rectangles",
+        "t_junctions",
+        "aspect_ratio",
+        "normal_deviation_deg",
+        "area_fraction_within_epsilon",
+        "region_normal_deviation_deg",
+        "region_area_fraction_within_epsilon",
+    ] {
+        assert!(!out[key].is_null(), "output.{key} missing: {out}");
+    }
+    assert!(out["timings_s"]["meshing"].as_f64().unwrap() >= 0.0);
+    assert!(out["timings_s"]["total"].as_f64().unwrap() > 0.0);
+    let polygons = out["polygons"].as_u64().unwrap();
+    let csv = std::fs::read_to_string(d.join("p.csv")).unwrap();
+    assert_eq!(
+        csv.lines().next(),
+        Some("polygon,region,generator_facet,corners,area")
+    );
+    assert_eq!(csv.lines().count() as u64, polygons + 1);
+    let faces = std::fs::read_to_string(d.join("quads.obj"))
+        .unwrap()
+        .lines()
+        .filter(|l| l.starts_with("f "))
+        .count();
+    assert_eq!(faces as u64, polygons);
+
+    let o = rectmesh(
+        &[
+            "inspect",
+            "quads.obj",
+            "--reference",
+            "part.obj",
+            "--report",
+            "i.json",
+        ],
+        d,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let inspected = read_json(&d.join("i.json"));
+    let theirs = &inspected["output"];
+    // Every non-region figure agrees within 1e-6.
+    fn close(a: &serde_json::Value, b: &serde_json::Value, path: &str) {
+        match (a, b) {
+            (serde_json::Value::Object(x), serde_json::Value::Object(y)) => {
+                for (k, v) in x {
+                    close(v, &y[k], &format!("{path}.{k}"));
+                }
+            }
+            (serde_json::Value::Number(x), serde_json::Value::Number(y)) => {
+                let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
+                assert!((x - y).abs() <= 1e-6, "{path}: {x} vs {y}");
+            }
+            _ => assert_eq!(a, b, "{path}"),
+        }
+    }
+    for key in [
+        "polygons",
+        "vertices",
+        "degree_histogram",
+        "near_rectangles",
+        "t_junctions",
+        "aspect_ratio",
+        "normal_deviation_deg",
+        "area_fraction_within_epsilon",
+    ] {
+        close(&out[key], &theirs[key], key);
+    }
+}
+
+#[test]
+fn remesh_output_rules() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    assert!(
+        rectmesh(&["shape", "box", "-o", "box.obj"], d)
+            .status
+            .success()
+    );
+    // Box: six quads on eight vertices.
+    let o = rectmesh(&["remesh", "box.obj", "-o", "out.off", "--quiet"], d);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let off = std::fs::read_to_string(d.join("out.off")).unwrap();
+    let counts: Vec<&str> = off.lines().nth(1).unwrap().split_whitespace().collect();
+    assert_eq!(&counts[..2], &["8", "6"], "{off}");
+    // Never over the input, β in range, -o only with a mesh stage, a mesh stage needs an output.
+    for (args, code) in [
+        (&["remesh", "box.obj", "-o", "box.obj"][..], 2),
+        (
+            &["remesh", "box.obj", "-o", "x.obj", "--beta", "1.5"][..],
+            2,
+        ),
+        (
+            &["remesh", "box.obj", "-o", "x.obj", "--until", "metric"][..],
+            2,
+        ),
+        (&["remesh", "box.obj"][..], 2),
+        (&["remesh", "box.obj", "-o", "x.xyz"][..], 2),
+    ] {
+        let o = rectmesh(args, d);
+        assert_eq!(o.status.code(), Some(code), "{args:?}: {}", stderr(&o));
+    }
+    assert!(d.join("box.obj").exists() && !d.join("x.obj").exists());
+    // --until partition stops before the collapse.
+    let o = rectmesh(
+        &[
+            "remesh",
+            "box.obj",
+            "--until",
+            "partition",
+            "--json",
+            "--quiet",
+        ],
+        d,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let report: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(report["params"]["until"], "partition");
+    assert_eq!(report["meshing"]["collapse"]["collapsed"], 0);
+    assert_eq!(report["output"]["polygons"], 6);
 }
