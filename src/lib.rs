@@ -18,6 +18,7 @@ pub mod mesh;
 pub mod meshing;
 pub mod metric;
 pub mod polymesh;
+pub mod render;
 pub mod rng;
 pub mod shapes;
 pub mod smoothing;
