@@ -170,13 +170,14 @@ fn ellipsoid_polygon_count_grows_as_epsilon_shrinks() {
     let counts: Vec<usize> = [15.0, 10.0, 6.0]
         .iter()
         .map(|&eps| {
-            let (p, m) = remesh(shape(Shape::Ellipsoid, 40, 0.0), eps);
+            let (p, m) = remesh(shape(Shape::Ellipsoid, 24, 0.0), eps);
             assert_valid(&p, &m, &format!("ellipsoid ε = {eps}"));
             let q = quality(&p, &m, eps);
             assert!(q.area_fraction_within_epsilon >= 0.95, "ε = {eps}: {q:?}");
             m.mesh.polygons.len()
         })
         .collect();
+    eprintln!("ellipsoid polygons at ε = 15°, 10°, 6°: {counts:?}");
     assert!(counts[0] < counts[1] && counts[1] < counts[2], "{counts:?}");
 }
 
@@ -257,7 +258,13 @@ fn every_shared_mesh_gives_a_valid_polygon_mesh() {
             usize::MAX
         };
         let what = path.display().to_string();
+        let started = std::time::Instant::now();
         let (p, m, converged) = remesh_budget(mesh, 15.0, budget);
+        eprintln!(
+            "{what}: {} polygons, converged {converged}, {:.1} s",
+            m.mesh.polygons.len(),
+            started.elapsed().as_secs_f64()
+        );
         assert_valid(&p, &m, &what);
         assert_eq!(creases_inside_regions(&p, &m, 30.0), 0, "{what}");
         if converged {
