@@ -46,6 +46,58 @@ pub fn newell_vector(points: impl IntoIterator<Item = DVec3>) -> DVec3 {
     sum
 }
 
+/// Triangulates one polygon loop by ear clipping in the plane ⟂ its Newell normal: `n − 2`
+/// triangles of the loop's own vertices, oriented as the loop, none outside a simple polygon (a fan
+/// from the first vertex covers the outside of a concave polygon). Loops that are not simple, or
+/// degenerate ones, fall back to the fan once no ear is left, so the result always has `n − 2`
+/// triangles. O(n³) in the worst case; output polygons have few vertices.
+pub fn triangulate(positions: &[DVec3], polygon: &[u32]) -> Vec<[u32; 3]> {
+    let n = polygon.len();
+    if n < 3 {
+        return Vec::new();
+    }
+    let normal = newell_normal(positions, polygon);
+    let (e1, e2) = if normal == DVec3::ZERO {
+        (DVec3::X, DVec3::Y)
+    } else {
+        let e1 = normal.any_orthonormal_vector();
+        (e1, normal.cross(e1))
+    };
+    let flat: Vec<glam::DVec2> = polygon
+        .iter()
+        .map(|&v| {
+            let p = positions[v as usize] - positions[polygon[0] as usize];
+            glam::DVec2::new(p.dot(e1), p.dot(e2))
+        })
+        .collect();
+    let cross = |a: glam::DVec2, b: glam::DVec2, c: glam::DVec2| (b - a).perp_dot(c - a);
+    let mut ring: Vec<usize> = (0..n).collect();
+    let mut out = Vec::with_capacity(n - 2);
+    while ring.len() > 3 {
+        let m = ring.len();
+        let ear = (0..m).find(|&i| {
+            let (a, b, c) = (ring[(i + m - 1) % m], ring[i], ring[(i + 1) % m]);
+            if cross(flat[a], flat[b], flat[c]) <= 0.0 {
+                return false;
+            }
+            ring.iter().all(|&k| {
+                k == a
+                    || k == b
+                    || k == c
+                    || cross(flat[a], flat[b], flat[k]) < 0.0
+                    || cross(flat[b], flat[c], flat[k]) < 0.0
+                    || cross(flat[c], flat[a], flat[k]) < 0.0
+            })
+        });
+        let i = ear.unwrap_or(1);
+        let (a, b, c) = (ring[(i + m - 1) % m], ring[i], ring[(i + 1) % m]);
+        out.push([polygon[a], polygon[b], polygon[c]]);
+        ring.remove(i);
+    }
+    out.push([polygon[ring[0]], polygon[ring[1]], polygon[ring[2]]]);
+    out
+}
+
 /// A way a polygon mesh fails to be a valid oriented 2-manifold polygon mesh.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum PolyMeshDefect {
@@ -133,5 +185,43 @@ impl PolyMesh {
             }
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ear_clipping_keeps_a_concave_polygon_inside() {
+        // An L: a fan from vertex 0 would cover the missing square's corner (1.5, 1.5).
+        let positions: Vec<DVec3> = [
+            (0.0, 0.0),
+            (2.0, 0.0),
+            (2.0, 1.0),
+            (1.0, 1.0),
+            (1.0, 2.0),
+            (0.0, 2.0),
+        ]
+        .iter()
+        .map(|&(x, y)| DVec3::new(x, y, 0.0))
+        .collect();
+        let polygon: Vec<u32> = (0..6).collect();
+        let triangles = triangulate(&positions, &polygon);
+        assert_eq!(triangles.len(), 4);
+        let mut area = 0.0;
+        for t in &triangles {
+            let [a, b, c] = t.map(|v| positions[v as usize]);
+            let z = (b - a).cross(c - a).z;
+            assert!(z > 0.0, "orientation kept");
+            area += 0.5 * z;
+            // The notch's corner region is not covered.
+            let centroid = (a + b + c) / 3.0;
+            assert!(
+                !(centroid.x > 1.0 && centroid.y > 1.0),
+                "{t:?} lies in the notch"
+            );
+        }
+        assert!((area - 3.0).abs() < 1e-12);
     }
 }

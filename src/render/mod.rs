@@ -5,6 +5,7 @@
 //! Nothing here prints or touches the file system except through the writers the caller passes.
 
 pub mod canvas;
+pub mod pictures;
 pub mod raster;
 pub mod view;
 
