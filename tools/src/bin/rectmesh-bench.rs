@@ -1,11 +1,19 @@
-//! Benchmark of intake and the metric stage on the timing meshes.
+//! Benchmark of every stage on the timing meshes.
 //!
 //! `cargo run --release -p rectmesh-tools --bin rectmesh-bench [-- MESH...]` prints, per mesh, the wall
 //! time of each stage at ε = 15° and the process's peak resident memory. Meshes default to `amo.off`
 //! and `rocker-arm.obj` in `RECTMESH_MESHES` (or `../shared/meshes`).
+//!
+//! Environment: `NO_GREEDY=1` stops after the metric; `LAZY=1` uses the experimental lazy re-costing;
+//! `BUDGET=N` stops the greedy after N applied operators (so the meshing stage can be timed on meshes
+//! whose decomposition does not converge quickly; the figures then describe an unconverged placement).
 
 use rectmesh::components::FacetGeometry;
 use rectmesh::decomposition::{DecompositionInput, DecompositionParams, Greedy};
+use rectmesh::meshing::extract::extract;
+use rectmesh::meshing::partition::partition;
+use rectmesh::meshing::quality::{QualityParams, output_quality};
+use rectmesh::meshing::{Meshing, MeshingParams, recollapse};
 use rectmesh::metric::{FacetMetric, MetricInput, MetricParams, compute_metrics};
 use rectmesh::topology::Topology;
 use std::path::PathBuf;
@@ -94,7 +102,13 @@ fn main() {
         let mut greedy = Greedy::new(&dinput, dparams);
         let setup = t3.elapsed().as_secs_f64();
         let initial = greedy.recosted();
-        greedy.run(&dinput);
+        let budget: Option<usize> = std::env::var("BUDGET").ok().and_then(|b| b.parse().ok());
+        match budget {
+            Some(budget) => {
+                greedy.step(&dinput, budget);
+            }
+            None => greedy.run(&dinput),
+        }
         let decomposition = t3.elapsed().as_secs_f64();
         let counts = greedy.counts();
         let applied = counts.add + counts.delete + counts.relocate;
@@ -112,5 +126,69 @@ fn main() {
             greedy.conformity_energy(),
             peak_rss_mib().unwrap_or(f64::NAN),
         );
+        if !greedy.converged() {
+            println!("  (decomposition stopped by BUDGET before convergence)");
+        }
+        bench_meshing(&path, mesh, &geometry, &dinput, &greedy.generators());
     }
+}
+
+/// Times the meshing stage (issue 4's part of the whole job): partition, extraction, collapse, the
+/// quality figures and the write of the polygon mesh.
+fn bench_meshing(
+    path: &std::path::Path,
+    mesh: &rectmesh::TriMesh,
+    geometry: &[FacetGeometry],
+    input: &DecompositionInput<'_>,
+    generators: &[u32],
+) {
+    let params = MeshingParams::default();
+    let t0 = Instant::now();
+    let partition = partition(input, generators, &params.partition);
+    let t_partition = t0.elapsed().as_secs_f64();
+    let t1 = Instant::now();
+    let extraction = extract(input.positions, input.triangles, input.topology, &partition);
+    let t_extract = t1.elapsed().as_secs_f64();
+    let mut meshing = Meshing {
+        partition,
+        extraction,
+        ..Meshing::default()
+    };
+    let t2 = Instant::now();
+    recollapse(input, &mut meshing, params.beta);
+    let t_collapse = t2.elapsed().as_secs_f64();
+    let t3 = Instant::now();
+    let quality = output_quality(
+        mesh,
+        geometry,
+        &meshing.mesh,
+        Some(&meshing.partition.region_of_facet),
+        &QualityParams::default(),
+    );
+    let t_quality = t3.elapsed().as_secs_f64();
+    let out = std::env::temp_dir().join(format!(
+        "rectmesh-bench-{}.obj",
+        path.file_stem().and_then(|s| s.to_str()).unwrap_or("mesh")
+    ));
+    let t4 = Instant::now();
+    let written =
+        rectmesh::io::write_polygon_mesh(&out, &meshing.mesh.positions, &meshing.mesh.polygons);
+    let t_write = t4.elapsed().as_secs_f64();
+    std::fs::remove_file(&out).ok();
+    if let Err(e) = written {
+        eprintln!("{e}");
+    }
+    println!(
+        "  meshing {:.3} s (partition {:.3} s, extraction {:.3} s, collapse {:.3} s) | quality {:.3} s | write {:.3} s | {} polygons, near-rectangles {:.2}, within ε {:.3} | peak RSS {:.0} MiB",
+        t_partition + t_extract + t_collapse,
+        t_partition,
+        t_extract,
+        t_collapse,
+        t_quality,
+        t_write,
+        quality.polygons,
+        quality.near_rectangles,
+        quality.area_fraction_within_epsilon,
+        peak_rss_mib().unwrap_or(f64::NAN),
+    );
 }
