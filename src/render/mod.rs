@@ -5,7 +5,9 @@
 //! Nothing here prints or touches the file system except through the writers the caller passes.
 
 pub mod canvas;
+pub mod font;
 pub mod pictures;
+pub mod plot;
 pub mod raster;
 pub mod view;
 
