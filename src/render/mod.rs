@@ -5,7 +5,9 @@
 //! Nothing here prints or touches the file system except through the writers the caller passes.
 
 pub mod canvas;
+pub mod exr_maps;
 pub mod font;
+pub mod maps;
 pub mod pictures;
 pub mod plot;
 pub mod raster;
