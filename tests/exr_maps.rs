@@ -92,6 +92,12 @@ fn a_converged_box_round_trips_through_exr() {
     assert_eq!(generators.len(), 6);
     let assigned = nearest_covering_generator(&input, &generators);
     assert!(assigned.iter().all(|g| generators.contains(g)));
+    let serial = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap()
+        .install(|| nearest_covering_generator(&input, &generators));
+    assert_eq!(serial, assigned, "independent of the thread count");
     let normals: Vec<_> = p.geometry.iter().map(|g| g.normal).collect();
     let deviation = vec![0.0; p.mesh.facet_count()];
     let inputs = MapInputs {

@@ -7,7 +7,7 @@
 //! | channel | type | value at a pixel showing facet f |
 //! |---|---|---|
 //! | `coverage` | f32 | v(f), the number of placed generators whose covering set holds f |
-//! | `generator` | u32 | the generator facet assigned to f ([`nearest_covering_generator`]) |
+//! | `generator` | u32 | the generator facet assigned to f by the caller (e.g. [`nearest_covering_generator`]) |
 //! | `region` | u32 | the region of f in the partition |
 //! | `facet` | u32 | f |
 //! | `energy.coverage` | f32 | (v(f) − 1)², f's term of the coverage energy E_v |
