@@ -9,7 +9,8 @@ use common::Prepared;
 use rectmesh::decomposition::{DecompositionParams, Greedy};
 use rectmesh::meshing::{MeshingParams, mesh};
 use rectmesh::render::canvas::BACKGROUND;
-use rectmesh::render::pictures::{self, coverage_colour};
+use rectmesh::render::canvas::coverage_colour;
+use rectmesh::render::pictures;
 use rectmesh::render::{Canvas, View};
 use rectmesh::shapes::{Shape, ShapeParams, generate};
 

@@ -139,6 +139,17 @@ pub fn id_colour(i: u32) -> Rgb {
     hsv(hue, s, 0.95)
 }
 
+/// The colour of coverage v(f), in the pictures and the EXR preview: orphans (0) red, single
+/// coverage (1) a calm green, overlaps warm (2 yellow, 3 and more orange).
+pub fn coverage_colour(v: u32) -> Rgb {
+    match v {
+        0 => [214, 60, 60],
+        1 => [150, 200, 140],
+        2 => [236, 206, 90],
+        _ => [234, 130, 50],
+    }
+}
+
 /// HSV (all in [0, 1]) to RGB.
 pub fn hsv(h: f64, s: f64, v: f64) -> Rgb {
     let h6 = (h.rem_euclid(1.0)) * 6.0;

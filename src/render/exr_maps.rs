@@ -40,7 +40,7 @@ pub fn write_exr(maps: &[ViewMaps], out: &mut dyn std::io::Write) -> std::io::Re
             Layer::new(
                 (m.width, m.height),
                 LayerAttributes::named(m.view.name()),
-                Encoding::FAST_LOSSLESS,
+                Encoding::SMALL_LOSSLESS,
                 AnyChannels::sort(channels),
             )
         })

@@ -24,10 +24,10 @@
 //! `None`) gives `u32::MAX` ids or NaN floats on every pixel; so does an input id of `u32::MAX`.
 //!
 //! **Preview.** The base colour is the region's colour when regions exist, else the coverage colour
-//! (v = 0 dark grey, v = 1 green, v ≥ 2 red, deepening with v), else light grey; it is shaded by
+//! (`canvas::coverage_colour`: v = 0 red, 1 green, 2 yellow, ≥ 3 orange), else light grey; it is shaded by
 //! 0.25 + 0.75 |n_f · d| for the viewing direction d and converted from sRGB to linear.
 
-use super::canvas::{Rgb, id_colour};
+use super::canvas::{coverage_colour, id_colour};
 use super::raster::{FacetBuffer, rasterize};
 use super::view::{Camera, View};
 use crate::decomposition::DecompositionInput;
@@ -291,18 +291,6 @@ pub fn view_maps(inputs: &MapInputs<'_>, buffer: &FacetBuffer) -> ViewMaps {
             .zip(data)
             .map(|(&name, data)| Channel { name, data })
             .collect(),
-    }
-}
-
-/// The preview colour of coverage v: 0 dark grey, 1 green, 2 and more red, darker as v grows.
-pub fn coverage_colour(v: u32) -> Rgb {
-    match v {
-        0 => [40, 40, 48],
-        1 => [90, 200, 110],
-        _ => {
-            let k = (v - 2).min(6) as u8;
-            [230 - 15 * k, 70 - 5 * k, 60 - 5 * k]
-        }
     }
 }
 

@@ -10,7 +10,7 @@
 
 use glam::DVec3;
 
-use super::canvas::{BACKGROUND, Canvas, Rgb, id_colour, ramp};
+use super::canvas::{BACKGROUND, Canvas, Rgb, coverage_colour, id_colour, ramp};
 use super::raster::{FacetBuffer, rasterize};
 use super::view::{Camera, View};
 use crate::PolyMesh;
@@ -236,16 +236,6 @@ pub fn decomposition_picture(
         }
     }
     picture.canvas
-}
-
-/// The colour of coverage `v`: orphans stand out, single coverage is calm, overlaps warm.
-pub fn coverage_colour(v: u32) -> Rgb {
-    match v {
-        0 => [214, 60, 60],
-        1 => [150, 200, 140],
-        2 => [236, 206, 90],
-        _ => [234, 130, 50],
-    }
 }
 
 /// The partition: facets coloured by region, region borders drawn.

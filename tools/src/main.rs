@@ -7,6 +7,7 @@ mod inspect;
 mod progress;
 mod report;
 mod run;
+mod visuals;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
@@ -16,6 +17,7 @@ const EXAMPLES: &str = "\
 Examples:
   rectmesh                                   remesh the built-in CAD-like part into ./rectmesh-out/
   rectmesh remesh part.obj -o part-quads.obj --report report.json
+  rectmesh remesh part.obj -o out.obj --exr maps.exr --png-dir pictures/
   rectmesh remesh scan.ply -o out.ply --epsilon 10 --beta 0.25 --threads 2 --quiet
   rectmesh inspect other-tool.obj --reference part.obj --report theirs.json
   rectmesh remesh part.obj --until metric --report report.json --metric-csv metric.csv
@@ -87,6 +89,18 @@ struct RemeshArgs {
     /// Write one row per output polygon (`polygon,region,generator_facet,corners,area`) here.
     #[arg(long, value_name = "FILE.csv")]
     polygon_csv: Option<PathBuf>,
+    /// Write EXR maps of the input seen from seven views (front, back, left, right, top, bottom,
+    /// iso; one part each): coverage, generator, region and facet ids, energies, normal deviation,
+    /// metric size and aspect, depth, normals, a false-colour preview. See docs/exr.md.
+    #[arg(long, value_name = "FILE.exr")]
+    exr: Option<PathBuf>,
+    /// Pixels on the long side of each EXR view.
+    #[arg(long, default_value_t = 1024, value_name = "N")]
+    image_size: usize,
+    /// Write PNG pictures of every stage reached (isometric view) and plots (plot-*.png, plus
+    /// SVG twins) into this folder.
+    #[arg(long, value_name = "DIR")]
+    png_dir: Option<PathBuf>,
     /// ε, the normal-deviation tolerance in degrees, in (0, 90).
     #[arg(
         long,

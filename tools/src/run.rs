@@ -4,14 +4,16 @@ use crate::report::{
     DecompositionSummary, InputReport, MeshingSummary, MetricSummary, OutputReport, OutputTimings,
     ParamsReport, Report, Timings, write_energy_csv, write_metric_csv, write_polygon_csv,
 };
+use crate::visuals::Visuals;
 use crate::{RemeshArgs, ShapeArgs, Until};
 use rectmesh::PolyMesh;
 use rectmesh::components::{FacetGeometry, FacetId};
-use rectmesh::decomposition::{DecompositionParams, EnergyParams};
+use rectmesh::decomposition::{DecompositionInput, DecompositionParams, EnergyParams};
 use rectmesh::io::{IntakeReport, LoadedMesh, MeshError, write_atomically, write_tri_mesh};
 use rectmesh::meshing::MeshingParams;
 use rectmesh::meshing::quality::{QualityParams, output_quality};
 use rectmesh::metric::MetricParams;
+use rectmesh::render::maps::nearest_covering_generator;
 use rectmesh::shapes::{Shape, ShapeParams, generate};
 use rectmesh::smoothing::SmoothingParams;
 use rectmesh_systems::metric::MetricReport;
@@ -82,6 +84,8 @@ struct RunOutcome {
     /// The polygon mesh, when the run reached the partition.
     mesh: Option<PolyMesh>,
     polygon_csv: Vec<u8>,
+    /// What the maps and pictures show, when they were asked for.
+    visuals: Option<Visuals>,
 }
 
 struct RunInput {
@@ -96,6 +100,7 @@ struct RunInput {
     quiet: bool,
     started: Instant,
     want_csv: bool,
+    want_visuals: bool,
     beta: f64,
 }
 
@@ -214,6 +219,15 @@ fn run_pipeline(run: RunInput) -> Result<RunOutcome, CliError> {
         }
         _ => (None, None, None),
     };
+    let visuals = run.want_visuals.then(|| {
+        visuals_of(
+            &session,
+            &geometry,
+            &metrics,
+            run.epsilon_deg,
+            run.decomposition.energy.alpha,
+        )
+    });
     let report = Report {
         input: InputReport::new(run.label, &intake, facets, vertices),
         params: ParamsReport {
@@ -251,7 +265,74 @@ fn run_pipeline(run: RunInput) -> Result<RunOutcome, CliError> {
         energy_csv,
         mesh: poly,
         polygon_csv,
+        visuals,
     })
+}
+
+/// Gathers what the maps and pictures show from a finished session.
+fn visuals_of(
+    session: &Session,
+    geometry: &[FacetGeometry],
+    metrics: &[rectmesh::metric::FacetMetric],
+    epsilon_deg: f64,
+    alpha: f64,
+) -> Visuals {
+    let surface = session.surface();
+    let reference = FacetGeometry::of_mesh(&surface.mesh, &surface.topology);
+    let mut visuals = Visuals {
+        mesh: surface.mesh.clone(),
+        metrics: metrics.to_vec(),
+        alpha,
+        epsilon_deg,
+        ..Visuals::default()
+    };
+    if let Some(greedy) = session.decomposition().greedy.as_ref() {
+        let input = DecompositionInput::new(
+            &surface.mesh,
+            geometry,
+            metrics,
+            &surface.topology,
+            MetricParams {
+                epsilon_deg,
+                ..MetricParams::default()
+            }
+            .cos_epsilon(),
+        );
+        // Generators are candidate ids; the maps and pictures name them by their facet.
+        let generators: Vec<u32> = greedy
+            .generators()
+            .iter()
+            .map(|&c| greedy.candidates().list[c as usize].facet)
+            .collect();
+        visuals.nearest_generator = Some(nearest_covering_generator(&input, &generators));
+        visuals.generators = Some(generators);
+        visuals.coverage = Some(greedy.coverage().to_vec());
+        visuals.vertex_conformity = Some(greedy.vertex_energies().to_vec());
+        visuals.log = greedy.log().to_vec();
+    }
+    if let Some(m) = session.meshing().meshing.as_ref() {
+        let normals: Vec<glam::DVec3> = (0..m.mesh.polygons.len())
+            .map(|p| m.mesh.newell_normal(p))
+            .collect();
+        visuals.deviation_deg = Some(
+            reference
+                .iter()
+                .zip(&m.partition.region_of_facet)
+                .map(|(g, &r)| {
+                    let n = normals[r as usize];
+                    if n == glam::DVec3::ZERO {
+                        f64::NAN
+                    } else {
+                        g.normal.dot(n).clamp(-1.0, 1.0).acos().to_degrees()
+                    }
+                })
+                .collect(),
+        );
+        visuals.region_of_facet = Some(m.partition.region_of_facet.clone());
+        visuals.polymesh = Some(m.mesh.clone());
+    }
+    visuals.geometry = reference;
+    visuals
 }
 
 /// Stamps the total time, at the end of the run, into the report's timings.
@@ -395,9 +476,15 @@ pub fn remesh(args: &RemeshArgs, quiet: bool) -> Result<(), CliError> {
             "-o and --polygon-csv need --until partition or mesh".into(),
         ));
     }
-    if meshes && args.output.is_none() && args.report.is_none() && !args.json {
+    if meshes
+        && args.output.is_none()
+        && args.report.is_none()
+        && !args.json
+        && args.exr.is_none()
+        && args.png_dir.is_none()
+    {
         return Err(CliError::Usage(
-            "remesh needs -o OUT (or --report FILE / --json for figures only)".into(),
+            "remesh needs -o OUT (or --report FILE, --json, --exr FILE or --png-dir DIR)".into(),
         ));
     }
     if let Some(out) = &args.output {
@@ -408,12 +495,20 @@ pub fn remesh(args: &RemeshArgs, quiet: bool) -> Result<(), CliError> {
             ))
         })?;
     }
+    if !(16..=8192).contains(&args.image_size) {
+        return Err(CliError::Usage(format!(
+            "--image-size must lie in 16..=8192, got {}",
+            args.image_size
+        )));
+    }
     for out in [
         &args.report,
         &args.metric_csv,
         &args.energy_csv,
         &args.output,
         &args.polygon_csv,
+        &args.exr,
+        &args.png_dir,
     ]
     .into_iter()
     .flatten()
@@ -434,6 +529,7 @@ pub fn remesh(args: &RemeshArgs, quiet: bool) -> Result<(), CliError> {
         quiet,
         started,
         want_csv: args.metric_csv.is_some(),
+        want_visuals: args.exr.is_some() || args.png_dir.is_some(),
         beta: args.beta,
     })?;
     let mut outcome = outcome;
@@ -455,6 +551,14 @@ pub fn remesh(args: &RemeshArgs, quiet: bool) -> Result<(), CliError> {
     }
     if let Some(path) = &args.energy_csv {
         write_file(path, &[&args.input], |w| w.write_all(&outcome.energy_csv))?;
+    }
+    if let Some(visuals) = &outcome.visuals {
+        if let Some(path) = &args.exr {
+            crate::visuals::write_exr(visuals, path, args.image_size, &[&args.input])?;
+        }
+        if let Some(dir) = &args.png_dir {
+            crate::visuals::write_pngs(visuals, dir, &[&args.input])?;
+        }
     }
     let json = serde_json::to_string_pretty(&outcome.report).expect("the report serialises");
     if let Some(path) = &args.report {
@@ -547,6 +651,7 @@ pub fn default_job(quiet: bool) -> Result<(), CliError> {
         quiet,
         started,
         want_csv: true,
+        want_visuals: true,
         beta: MeshingParams::default().beta,
     })?;
     let mut outcome = outcome;
@@ -567,6 +672,12 @@ pub fn default_job(quiet: bool) -> Result<(), CliError> {
     write_file(&report_path, &[], |w| w.write_all(json.as_bytes()))?;
     write_file(&csv_path, &[], |w| w.write_all(&outcome.csv))?;
     write_file(&energy_path, &[], |w| w.write_all(&outcome.energy_csv))?;
+    let exr_path = dir.join("maps.exr");
+    let mut pictures = Vec::new();
+    if let Some(visuals) = &outcome.visuals {
+        crate::visuals::write_exr(visuals, &exr_path, 1024, &[])?;
+        pictures = crate::visuals::write_pngs(visuals, &dir, &[])?;
+    }
     if !quiet {
         println!("{}", summary(&outcome.report));
         println!("wrote:");
@@ -577,7 +688,14 @@ pub fn default_job(quiet: bool) -> Result<(), CliError> {
             (&report_path, "the JSON report"),
             (&csv_path, "the per-facet metric (CSV)"),
             (&energy_path, "the energy log of the decomposition (CSV)"),
+            (
+                &exr_path,
+                "EXR maps of seven views (coverage, ids, energies, normals)",
+            ),
         ] {
+            println!("  {:<32} {what}", path.display());
+        }
+        for (path, what) in &pictures {
             println!("  {:<32} {what}", path.display());
         }
     }

@@ -161,6 +161,15 @@ fn no_arguments_runs_the_default_job() {
         "energy.csv",
         "remeshed-cad-part.obj",
         "polygons.csv",
+        "maps.exr",
+        "input-iso.png",
+        "metric-iso.png",
+        "decomposition-iso.png",
+        "partition-iso.png",
+        "mesh-iso.png",
+        "plot-energy.png",
+        "plot-deviation.png",
+        "plot-shift-vectors.png",
     ] {
         assert!(
             dir.path().join("rectmesh-out").join(file).is_file(),
@@ -449,4 +458,137 @@ fn remesh_output_rules() {
     assert_eq!(report["params"]["until"], "partition");
     assert_eq!(report["meshing"]["collapse"]["collapsed"], 0);
     assert_eq!(report["output"]["polygons"], 6);
+}
+
+/// The layer names and each layer's channel names of an EXR file.
+fn exr_layers(path: &Path) -> Vec<(String, Vec<String>)> {
+    use exr::prelude::*;
+    let image = read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .all_channels()
+        .all_layers()
+        .all_attributes()
+        .from_file(path)
+        .unwrap();
+    image
+        .layer_data
+        .iter()
+        .map(|layer| {
+            (
+                layer
+                    .attributes
+                    .layer_name
+                    .as_ref()
+                    .map(|n| n.to_string())
+                    .unwrap_or_default(),
+                layer
+                    .channel_data
+                    .list
+                    .iter()
+                    .map(|c| c.name.to_string())
+                    .collect(),
+            )
+        })
+        .collect()
+}
+
+/// Width and height of a PNG file, and the share of its pixels that are not white.
+fn png_facts(path: &Path) -> (u32, u32, f64) {
+    let file = std::io::BufReader::new(std::fs::File::open(path).unwrap());
+    let mut reader = png::Decoder::new(file).read_info().unwrap();
+    let mut buffer = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buffer).unwrap();
+    let pixels = buffer[..info.buffer_size()].chunks(3);
+    let n = (info.width * info.height) as f64;
+    let inked = pixels.filter(|p| p != &[255, 255, 255]).count() as f64;
+    (info.width, info.height, inked / n)
+}
+
+#[test]
+fn exr_maps_and_pictures_of_every_stage() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = rectmesh(
+        &["shape", "box", "--resolution", "4", "-o", "box.off"],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = rectmesh(
+        &[
+            "remesh",
+            "box.off",
+            "-o",
+            "quads.obj",
+            "--exr",
+            "maps.exr",
+            "--image-size",
+            "96",
+            "--png-dir",
+            "pictures",
+            "--quiet",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let layers = exr_layers(&dir.path().join("maps.exr"));
+    let names: Vec<&str> = layers.iter().map(|(n, _)| n.as_str()).collect();
+    for view in ["front", "back", "left", "right", "top", "bottom", "iso"] {
+        assert!(names.contains(&view), "part {view} in {names:?}");
+    }
+    for (name, channels) in &layers {
+        for channel in rectmesh::render::maps::CHANNELS {
+            assert!(
+                channels.iter().any(|c| c == channel),
+                "{name} has {channel}: {channels:?}"
+            );
+        }
+    }
+    for picture in [
+        "input-iso.png",
+        "metric-iso.png",
+        "decomposition-iso.png",
+        "partition-iso.png",
+        "mesh-iso.png",
+        "plot-shift-vectors.png",
+        "plot-energy.png",
+        "plot-deviation.png",
+    ] {
+        let (w, h, inked) = png_facts(&dir.path().join("pictures").join(picture));
+        assert!(w > 0 && h > 0, "{picture}");
+        // Surface pictures fill much of the frame; plots are lines and text on white.
+        let least = if picture.starts_with("plot-") && picture != "plot-shift-vectors.png" {
+            0.01
+        } else {
+            0.1
+        };
+        assert!(inked > least, "{picture}: {inked:.2} of the pixels drawn");
+    }
+    for svg in ["plot-energy.svg", "plot-deviation.svg"] {
+        let text = std::fs::read_to_string(dir.path().join("pictures").join(svg)).unwrap();
+        assert!(
+            text.starts_with("<svg") && text.trim_end().ends_with("</svg>"),
+            "{svg}"
+        );
+    }
+    // --until metric still writes every channel and the pictures it can.
+    let o = rectmesh(
+        &[
+            "remesh",
+            "box.off",
+            "--until",
+            "metric",
+            "--exr",
+            "metric.exr",
+            "--image-size",
+            "64",
+            "--png-dir",
+            "early",
+            "--quiet",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(exr_layers(&dir.path().join("metric.exr")).len(), 7);
+    assert!(dir.path().join("early/metric-iso.png").is_file());
+    assert!(!dir.path().join("early/mesh-iso.png").exists());
 }
