@@ -217,3 +217,73 @@ fn stages_not_reached_are_missing_everywhere() {
         assert!(f32s(part, "depth").iter().any(|v| v.is_finite()));
     }
 }
+
+#[test]
+fn partition_channels_follow_the_regions() {
+    let mesh = generate(
+        Shape::Box,
+        &ShapeParams {
+            resolution: 3,
+            jitter: 0.2,
+            seed: 5,
+        },
+    );
+    let p = Prepared::new(mesh, 15.0, 2);
+    let input = p.input();
+    let mut greedy = Greedy::new(&input, DecompositionParams::default());
+    greedy.run(&input);
+    let generators: Vec<u32> = greedy
+        .generators()
+        .iter()
+        .map(|&c| greedy.candidates().list[c as usize].facet)
+        .collect();
+    let meshing = rectmesh::meshing::mesh(
+        &input,
+        &generators,
+        &rectmesh::meshing::MeshingParams::default(),
+    );
+    let regions = &meshing.partition.region_of_facet;
+    let deviation: Vec<f64> = p
+        .geometry
+        .iter()
+        .zip(regions)
+        .map(|(g, &r)| {
+            let n = meshing.mesh.newell_normal(r as usize);
+            g.normal.dot(n).clamp(-1.0, 1.0).acos().to_degrees()
+        })
+        .collect();
+    let normals: Vec<_> = p.geometry.iter().map(|g| g.normal).collect();
+    let inputs = MapInputs {
+        coverage: Some(greedy.coverage()),
+        region: Some(regions),
+        deviation_deg: Some(&deviation),
+        ..MapInputs::geometry(&p.mesh.positions, &p.mesh.triangles, &normals)
+    };
+    let maps = coverage_maps(&inputs, &View::AXES, 96);
+    let mut bytes = Vec::new();
+    write_exr(&maps, &mut bytes).unwrap();
+    let parts = read_parts(bytes);
+    let mut seen = BTreeSet::new();
+    for view in View::AXES {
+        let part = &parts[view.name()];
+        let facet = u32s(part, "facet");
+        let region = u32s(part, "region");
+        let dev = f32s(part, "deviation");
+        let rgb = ["R", "G", "B"].map(|c| f32s(part, c));
+        let mut colours = BTreeSet::new();
+        for i in 0..facet.len() {
+            if facet[i] == u32::MAX {
+                assert_eq!(region[i], u32::MAX);
+                continue;
+            }
+            assert_eq!(region[i], regions[facet[i] as usize], "{view:?} pixel {i}");
+            assert!(dev[i].abs() < 1e-3, "a box face is planar: {}", dev[i]);
+            let c = [rgb[0][i], rgb[1][i], rgb[2][i]];
+            assert!(c.iter().all(|v| (0.0..=1.0).contains(v)), "{c:?}");
+            colours.insert(c.map(f32::to_bits));
+            seen.insert(region[i]);
+        }
+        assert!(!colours.is_empty());
+    }
+    assert_eq!(seen.len(), 6, "six faces, six regions: {seen:?}");
+}
