@@ -393,3 +393,66 @@ fn lazy_recosting_ends_locally_optimal() {
         "{op:?} would still lower E by {cost}"
     );
 }
+
+/// Checks the tracked energies against a from-scratch evaluation and that no single operator
+/// lowers E.
+fn assert_exact_and_locally_optimal(
+    g: &Greedy,
+    input: &rectmesh::decomposition::DecompositionInput<'_>,
+) {
+    let (ev, ef) = energy_from_scratch(input, g.candidates(), &g.params().energy, &g.generators());
+    assert_eq!(g.coverage_energy(), ev, "E_v is exact");
+    assert!(
+        (g.conformity_energy() - ef).abs() <= 1e-9 * ef.abs().max(1.0),
+        "E_f {} vs from scratch {ef}",
+        g.conformity_energy()
+    );
+    assert!(g.converged());
+    let tau = 1e-9 * g.energy().max(1.0);
+    if let Some((op, cost)) = g.best_operator_exhaustive(input) {
+        assert!(cost >= -tau, "{op:?} still lowers E by {cost}");
+    }
+}
+
+#[test]
+fn set_alpha_and_warm_start_keep_the_invariants() {
+    let p = prepared(shape(Shape::Torus, 18, 0.3), 15.0);
+    let input = p.input();
+    let mut g = Greedy::new(&input, params(0.5));
+    g.run(&input);
+    let before = g.log().len();
+    g.set_alpha(&input, 3.0);
+    assert!(!g.converged(), "a new α clears convergence");
+    assert_eq!(g.params().energy.alpha, 3.0);
+    g.run(&input);
+    assert!(g.log().len() >= before, "the log is kept");
+    assert_exact_and_locally_optimal(&g, &input);
+
+    // A warm start from the generator facets reproduces the state's energies, then converges.
+    let facets: Vec<u32> = g
+        .generators()
+        .iter()
+        .map(|&c| g.candidates().list[c as usize].facet)
+        .collect();
+    let mut warm = Greedy::warm(&input, params(3.0), &facets);
+    assert_eq!(warm.generators(), g.generators());
+    assert_eq!(warm.coverage_energy(), g.coverage_energy());
+    warm.run(&input);
+    assert!(
+        warm.log().is_empty(),
+        "already locally optimal: nothing to apply"
+    );
+    assert_exact_and_locally_optimal(&warm, &input);
+
+    // From another state (the α = 0.5 optimum seeding α = 3), the warm run still ends optimal.
+    let mut cold = Greedy::new(&input, params(0.5));
+    cold.run(&input);
+    let facets: Vec<u32> = cold
+        .generators()
+        .iter()
+        .map(|&c| cold.candidates().list[c as usize].facet)
+        .collect();
+    let mut warm = Greedy::warm(&input, params(3.0), &facets);
+    warm.run(&input);
+    assert_exact_and_locally_optimal(&warm, &input);
+}

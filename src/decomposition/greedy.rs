@@ -348,11 +348,64 @@ impl ScratchPool {
 impl Greedy {
     /// Candidates of `input`, an empty generator set, and the queue filled with every addition.
     pub fn new(input: &DecompositionInput<'_>, params: DecompositionParams) -> Self {
+        let mut greedy = Self::empty(input, params);
+        let all: Vec<Operator> = (0..greedy.placed.len() as u32).map(Operator::Add).collect();
+        greedy.recost(input, &all);
+        greedy
+    }
+
+    /// A warm start: candidates of `input`, then the candidates of the facets `generator_facets`
+    /// placed (each facet's candidate once, whatever the order or repeats), then the queue filled
+    /// with every feasible operator of that state. The energies are those of the placed set,
+    /// exactly as if the greedy had reached it; the log starts empty.
+    ///
+    /// Used after an edit: the previous generators, by facet, seed the new run. Facet ids out of
+    /// range are ignored.
+    pub fn warm(
+        input: &DecompositionInput<'_>,
+        params: DecompositionParams,
+        generator_facets: &[u32],
+    ) -> Self {
+        let mut greedy = Self::empty(input, params);
+        let mut scratch = std::mem::take(&mut greedy.scratch);
+        let mut seeds: Vec<u32> = generator_facets
+            .iter()
+            .filter(|&&f| (f as usize) < greedy.candidates.of_facet.len())
+            .map(|&f| greedy.candidates.of_facet[f as usize])
+            .collect();
+        seeds.sort_unstable();
+        seeds.dedup();
+        for c in seeds {
+            greedy.apply(input, Operator::Add(c), &mut scratch);
+        }
+        greedy.scratch = scratch;
+        let ops = greedy.all_operators();
+        greedy.recost(input, &ops);
+        greedy
+    }
+
+    /// Changes α and resumes from the current generators. The candidates, their sets, v(f), N_w,
+    /// E_v and E_f do not depend on α; every operator key does, so every feasible operator is
+    /// re-evaluated (stale entries are invalidated by a version bump) and convergence is cleared.
+    /// The log and counts are kept. After the next run to convergence no single operator lowers
+    /// E = E_v + α·E_f, as after a cold run.
+    pub fn set_alpha(&mut self, input: &DecompositionInput<'_>, alpha: f64) {
+        self.params.energy.alpha = alpha;
+        self.version.iter_mut().for_each(|v| *v = v.wrapping_add(1));
+        self.heap.clear();
+        self.converged = false;
+        self.swept = false;
+        let ops = self.all_operators();
+        self.recost(input, &ops);
+    }
+
+    /// Candidates of `input` and an empty generator set; the queue is empty.
+    fn empty(input: &DecompositionInput<'_>, params: DecompositionParams) -> Self {
         let candidates = Candidates::new(input);
         let nc = candidates.len();
         let nf = input.geometry.len();
         let nv = input.positions.len();
-        let mut greedy = Greedy {
+        Greedy {
             params,
             placed: vec![false; nc],
             sets: vec![None; nc],
@@ -378,10 +431,7 @@ impl Greedy {
             scratch: FloodScratch::new(nf, nv),
             pool: ScratchPool::default(),
             candidates,
-        };
-        let all: Vec<Operator> = (0..nc as u32).map(Operator::Add).collect();
-        greedy.recost(input, &all);
-        greedy
+        }
     }
 
     /// The candidates.

@@ -15,7 +15,9 @@ use std::collections::HashMap;
 use std::time::Instant;
 
 use crate::events::{EngineEvent, EventSink, Phase};
-use crate::messages::{ConformityChanged, CoverageChanged, GeneratorsChanged, MetricsChanged};
+use crate::messages::{
+    AlphaChanged, ConformityChanged, CoverageChanged, GeneratorsChanged, MetricsChanged,
+};
 use crate::params::{EnginePool, Params, Stage};
 use crate::world::{Surface, assert_dense};
 
@@ -50,6 +52,8 @@ pub struct DecompositionState {
     pub entities: HashMap<u32, Entity>,
     /// Wall time spent in the stage, seconds.
     pub seconds: f64,
+    /// Operators applied since the World was initialised, over every rebuild of the greedy.
+    pub applied: usize,
 }
 
 impl DecompositionState {
@@ -64,6 +68,7 @@ impl DecompositionState {
 pub fn decomposition_system(
     mut commands: Commands,
     mut metrics_changed: MessageReader<MetricsChanged>,
+    mut alpha_changed: MessageReader<AlphaChanged>,
     surface: Option<Res<Surface>>,
     params: Res<Params>,
     budget: Res<DecompositionBudget>,
@@ -78,6 +83,8 @@ pub fn decomposition_system(
 ) {
     let rebuild = !metrics_changed.is_empty();
     metrics_changed.clear();
+    let realpha = !alpha_changed.is_empty();
+    alpha_changed.clear();
     if params.until < Stage::Decomposition {
         return;
     }
@@ -127,10 +134,20 @@ pub fn decomposition_system(
         greedy,
         entities,
         seconds,
+        applied,
     } = &mut *state;
     let Some(greedy) = greedy.as_mut() else {
         return;
     };
+    let alpha = params.decomposition.energy.alpha;
+    if realpha && !rebuild && greedy.params().energy.alpha != alpha {
+        // The metric and the candidates do not depend on α: re-key and resume.
+        sink.send(EngineEvent::PhaseStarted {
+            phase: Phase::Decomposition,
+            total: 0,
+        });
+        pool.install(|| greedy.set_alpha(&input, alpha));
+    }
     if greedy.converged() {
         return;
     }
@@ -146,6 +163,13 @@ pub fn decomposition_system(
         sink.send(EngineEvent::Progress {
             phase: Phase::Decomposition,
             done: c.add + c.delete + c.relocate,
+        });
+    }
+    *applied += outcome.applied;
+    if outcome.applied > 0 {
+        sink.send(EngineEvent::OperatorsApplied {
+            applied: outcome.applied,
+            energy: greedy.energy(),
         });
     }
     let converged = greedy.converged();

@@ -1,4 +1,6 @@
-//! Events streamed to the host over a crossbeam channel: phase changes and progress.
+//! Events streamed to the host over a crossbeam channel: phase changes, progress, operators
+//! applied and results ready. Events are sent from the thread running the schedule; the host drains
+//! the receiver from any thread.
 
 use bevy_ecs::resource::Resource;
 use crossbeam::channel::Sender;
@@ -25,8 +27,9 @@ impl Phase {
     }
 }
 
-/// What the engine tells the host.
+/// What the engine tells the host. Non-exhaustive: later versions may add kinds of event.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub enum EngineEvent {
     /// A phase started; `total` work items are ahead (0: unknown).
     PhaseStarted {
@@ -48,6 +51,20 @@ pub enum EngineEvent {
         phase: Phase,
         /// Wall time of the phase.
         seconds: f64,
+    },
+    /// One run of the decomposition system applied `applied` operators (sent only when
+    /// `applied > 0`); `energy` is E = E_v + α·E_f afterwards.
+    OperatorsApplied {
+        /// Operators applied in this run.
+        applied: usize,
+        /// The energy after them.
+        energy: f64,
+    },
+    /// A new polygon mesh with `polygons` polygons is complete and readable
+    /// ([`crate::MeshingState::meshing`]).
+    ResultReady {
+        /// Its polygon count.
+        polygons: usize,
     },
 }
 

@@ -23,8 +23,8 @@ pub use decomposition::{DecompositionBudget, DecompositionState, Generator};
 pub use events::{EngineEvent, EventSink, Phase};
 pub use meshing::{MeshingState, Region};
 pub use messages::{
-    ConformityChanged, CoverageChanged, GeneratorsChanged, MetricsChanged, RegionsChanged,
-    SurfaceChanged,
+    AlphaChanged, BetaChanged, ConformityChanged, CoverageChanged, EpsilonChanged,
+    GeneratorsChanged, MeshEdited, MetricsChanged, RegionsChanged, SurfaceChanged,
 };
 pub use params::{EnginePool, Params, Stage};
 pub use session::{Session, SessionError};
@@ -61,6 +61,10 @@ pub fn init_world(world: &mut World, params: Params) {
     MessageRegistry::register_message::<CoverageChanged>(world);
     MessageRegistry::register_message::<ConformityChanged>(world);
     MessageRegistry::register_message::<RegionsChanged>(world);
+    MessageRegistry::register_message::<EpsilonChanged>(world);
+    MessageRegistry::register_message::<AlphaChanged>(world);
+    MessageRegistry::register_message::<BetaChanged>(world);
+    MessageRegistry::register_message::<MeshEdited>(world);
     world.init_resource::<DecompositionBudget>();
     world.init_resource::<DecompositionState>();
     world.init_resource::<MeshingState>();

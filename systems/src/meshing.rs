@@ -14,13 +14,13 @@
 use bevy_ecs::prelude::*;
 use rectmesh::components::{FacetGeometry, FacetId};
 use rectmesh::decomposition::DecompositionInput;
-use rectmesh::meshing::{Meshing, mesh};
+use rectmesh::meshing::{Meshing, mesh, recollapse};
 use rectmesh::metric::FacetMetric;
 use std::time::Instant;
 
 use crate::decomposition::DecompositionState;
 use crate::events::{EngineEvent, EventSink, Phase};
-use crate::messages::{GeneratorsChanged, RegionsChanged};
+use crate::messages::{BetaChanged, GeneratorsChanged, RegionsChanged};
 use crate::params::{EnginePool, Params, Stage};
 use crate::world::{Surface, assert_dense};
 
@@ -43,12 +43,18 @@ pub struct MeshingState {
     pub stale: bool,
     /// Wall time of the latest meshing, seconds.
     pub seconds: f64,
+    /// β changed since [`MeshingState::meshing`] was made: only its collapse is out of date.
+    pub recollapse: bool,
+    /// Full meshing runs (partition, extraction and collapse) so far.
+    pub partitions: usize,
+    /// Collapse-only runs (after a β edit) so far.
+    pub collapses: usize,
 }
 
 impl MeshingState {
     /// Whether an up-to-date result exists.
     pub fn is_done(&self) -> bool {
-        self.meshing.is_some() && !self.stale
+        self.meshing.is_some() && !self.stale && !self.recollapse
     }
 }
 
@@ -56,6 +62,7 @@ impl MeshingState {
 #[allow(clippy::too_many_arguments)]
 pub fn meshing_system(
     mut generators_changed: MessageReader<GeneratorsChanged>,
+    mut beta_changed: MessageReader<BetaChanged>,
     surface: Option<Res<Surface>>,
     params: Res<Params>,
     pool: Res<EnginePool>,
@@ -69,10 +76,14 @@ pub fn meshing_system(
         state.stale = true;
     }
     generators_changed.clear();
+    if !beta_changed.is_empty() {
+        state.recollapse = true;
+    }
+    beta_changed.clear();
     if params.until < Stage::Partition || !decomposition.converged() {
         return;
     }
-    if state.meshing.is_some() && !state.stale {
+    if state.meshing.is_some() && !state.stale && !state.recollapse {
         return;
     }
     let (Some(surface), Some(greedy)) = (surface, decomposition.greedy.as_ref()) else {
@@ -98,15 +109,32 @@ pub fn meshing_system(
         &surface.topology,
         params.metric.cos_epsilon(),
     );
+    let mut meshing_params = params.meshing;
+    if params.until < Stage::Mesh {
+        meshing_params.beta = 0.0;
+    }
+    let state = &mut *state;
+    if !state.stale
+        && let Some(meshing) = state.meshing.as_mut()
+    {
+        // Only β changed: the partition and the extraction do not depend on it.
+        pool.install(|| recollapse(&input, meshing, meshing_params.beta));
+        state.recollapse = false;
+        state.collapses += 1;
+        state.seconds = start.elapsed().as_secs_f64();
+        let polygons = meshing.mesh.polygons.len();
+        sink.send(EngineEvent::PhaseFinished {
+            phase: Phase::Meshing,
+            seconds: state.seconds,
+        });
+        sink.send(EngineEvent::ResultReady { polygons });
+        return;
+    }
     let generators: Vec<u32> = greedy
         .generators()
         .iter()
         .map(|&c| greedy.candidates().list[c as usize].facet)
         .collect();
-    let mut meshing_params = params.meshing;
-    if params.until < Stage::Mesh {
-        meshing_params.beta = 0.0;
-    }
     let result = pool.install(|| mesh(&input, &generators, &meshing_params));
     let mut changed = Vec::new();
     for (f, (slot, &r)) in region
@@ -120,11 +148,15 @@ pub fn meshing_system(
         }
     }
     regions_changed.write(RegionsChanged { facets: changed });
+    let polygons = result.mesh.polygons.len();
     state.meshing = Some(result);
     state.stale = false;
+    state.recollapse = false;
+    state.partitions += 1;
     state.seconds = start.elapsed().as_secs_f64();
     sink.send(EngineEvent::PhaseFinished {
         phase: Phase::Meshing,
         seconds: state.seconds,
     });
+    sink.send(EngineEvent::ResultReady { polygons });
 }

@@ -42,3 +42,26 @@ pub struct ConformityChanged {
     /// Vertex ids, sorted, without repeats.
     pub vertices: Vec<u32>,
 }
+
+/// ε changed ([`crate::Params::metric`] already holds the new value): every metric is stale.
+#[derive(Clone, Debug, Default, PartialEq, Message)]
+pub struct EpsilonChanged;
+
+/// α changed ([`crate::Params::decomposition`] already holds the new value): the metric is
+/// untouched, the greedy re-keys its operators and resumes.
+#[derive(Clone, Debug, Default, PartialEq, Message)]
+pub struct AlphaChanged;
+
+/// β changed ([`crate::Params::meshing`] already holds the new value): only the short-edge
+/// collapse re-runs.
+#[derive(Clone, Debug, Default, PartialEq, Message)]
+pub struct BetaChanged;
+
+/// Vertices moved: the positions in [`crate::Surface`] and the [`rectmesh::components::FacetGeometry`]
+/// of the touched facets are already updated. Carries what the metric stage needs to bound its
+/// dirty set: the touched facets and their normals before the edit.
+#[derive(Clone, Debug, Default, PartialEq, Message)]
+pub struct MeshEdited {
+    /// Facets with a moved corner (sorted, without repeats), each with its normal before the edit.
+    pub facets: Vec<(u32, glam::DVec3)>,
+}

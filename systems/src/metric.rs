@@ -6,7 +6,7 @@ use rectmesh::metric::{FacetMetric, MetricInput, MetricStats, compute_metrics};
 use std::time::Instant;
 
 use crate::events::{EngineEvent, EventSink, Phase};
-use crate::messages::{MetricsChanged, SurfaceChanged};
+use crate::messages::{EpsilonChanged, MetricsChanged, SurfaceChanged};
 use crate::params::{EnginePool, Params};
 use crate::world::{Surface, assert_dense};
 
@@ -21,11 +21,12 @@ pub struct MetricReport {
     pub runs: usize,
 }
 
-/// Reads [`SurfaceChanged`]; computes the metric of every facet into the facets' [`FacetMetric`]
+/// Reads [`SurfaceChanged`] and [`EpsilonChanged`]; computes the metric of every facet into the facets' [`FacetMetric`]
 /// components on the engine pool; writes [`MetricsChanged`].
 #[allow(clippy::too_many_arguments)]
 pub fn metric_system(
     mut surface_changed: MessageReader<SurfaceChanged>,
+    mut epsilon_changed: MessageReader<EpsilonChanged>,
     surface: Option<Res<Surface>>,
     params: Res<Params>,
     pool: Res<EnginePool>,
@@ -34,10 +35,12 @@ pub fn metric_system(
     mut report: ResMut<MetricReport>,
     mut changed: MessageWriter<MetricsChanged>,
 ) {
-    if surface_changed.is_empty() {
+    let whole = !surface_changed.is_empty() || !epsilon_changed.is_empty();
+    surface_changed.clear();
+    epsilon_changed.clear();
+    if !whole {
         return;
     }
-    surface_changed.clear();
     let Some(surface) = surface else { return };
     let n = surface.mesh.facet_count();
     let mut chunks = facets

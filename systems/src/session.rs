@@ -8,6 +8,7 @@ use rectmesh::metric::{FacetMetric, InvalidEpsilon};
 
 use crate::decomposition::DecompositionState;
 use crate::meshing::MeshingState;
+use crate::messages::{AlphaChanged, BetaChanged, EpsilonChanged};
 use crate::params::{Params, Stage};
 use crate::world::{Surface, assert_dense, load_surface};
 use crate::{add_systems, init_world};
@@ -21,6 +22,14 @@ pub enum SessionError {
     /// The mesh has no facets.
     #[error("the mesh has no facets")]
     EmptyMesh,
+    /// A parameter is out of its range (α and β must be finite and ≥ 0).
+    #[error("{name} must be finite and non-negative, got {value}")]
+    InvalidParameter {
+        /// The parameter's name.
+        name: &'static str,
+        /// The value refused.
+        value: f64,
+    },
 }
 
 /// One surface being remeshed: a World holding its facets and vertices, and the engine's Schedule.
@@ -30,6 +39,8 @@ pub enum SessionError {
 pub struct Session {
     world: World,
     schedule: Schedule,
+    /// An edit wrote messages the systems have not read yet (they read them at the next step).
+    pending: bool,
 }
 
 impl std::fmt::Debug for Session {
@@ -53,7 +64,11 @@ impl Session {
         let mut schedule = Schedule::default();
         schedule.set_executor(SingleThreadedExecutor::new());
         add_systems(&mut schedule);
-        Ok(Session { world, schedule })
+        Ok(Session {
+            world,
+            schedule,
+            pending: true,
+        })
     }
 
     /// One schedule run: every stage catches up on its messages, and the decomposition applies up to
@@ -61,11 +76,15 @@ impl Session {
     /// to date.
     pub fn step(&mut self) -> bool {
         self.schedule.run(&mut self.world);
+        self.pending = false;
         self.is_done()
     }
 
     /// Whether every requested stage is up to date.
     pub fn is_done(&self) -> bool {
+        if self.pending {
+            return false;
+        }
         let until = self.world.resource::<Params>().until;
         until < Stage::Decomposition
             || (self.world.resource::<DecompositionState>().converged()
@@ -75,6 +94,57 @@ impl Session {
     /// Runs the engine until every requested stage is up to date.
     pub fn run(&mut self) {
         while !self.step() {}
+    }
+
+    /// Sets ε (degrees, in (0, 90)). Every metric is recomputed and the greedy rebuilt from
+    /// nothing at the next step (the tolerance regions of all facets can change). A value equal to
+    /// the current one does nothing. On error the session is unchanged.
+    pub fn set_epsilon(&mut self, epsilon_deg: f64) -> Result<(), SessionError> {
+        let mut metric = self.world.resource::<Params>().metric;
+        metric.epsilon_deg = epsilon_deg;
+        metric.validate()?;
+        if self.world.resource::<Params>().metric == metric {
+            return Ok(());
+        }
+        self.world.resource_mut::<Params>().metric = metric;
+        self.world.write_message(EpsilonChanged);
+        self.pending = true;
+        Ok(())
+    }
+
+    /// Sets α (finite, ≥ 0). The metric and the candidates are kept; at the next step the greedy
+    /// re-keys every operator with the new α and resumes from its current generators. A value
+    /// equal to the current one does nothing. On error the session is unchanged.
+    pub fn set_alpha(&mut self, alpha: f64) -> Result<(), SessionError> {
+        check_non_negative("alpha", alpha)?;
+        let current = &mut self.world.resource_mut::<Params>();
+        if current.decomposition.energy.alpha == alpha {
+            return Ok(());
+        }
+        current.decomposition.energy.alpha = alpha;
+        self.world.write_message(AlphaChanged);
+        self.pending = true;
+        Ok(())
+    }
+
+    /// Sets β (finite, ≥ 0; 0 disables the collapse). Only the short-edge collapse re-runs, on the
+    /// current partition and extraction; the metric and the generators are untouched. A value equal
+    /// to the current one does nothing. On error the session is unchanged.
+    pub fn set_beta(&mut self, beta: f64) -> Result<(), SessionError> {
+        check_non_negative("beta", beta)?;
+        let current = &mut self.world.resource_mut::<Params>();
+        if current.meshing.beta == beta {
+            return Ok(());
+        }
+        current.meshing.beta = beta;
+        self.world.write_message(BetaChanged);
+        self.pending = true;
+        Ok(())
+    }
+
+    /// The parameters in force.
+    pub fn params(&self) -> &Params {
+        self.world.resource::<Params>()
     }
 
     /// The decomposition state (greedy optimisation and generator entities).
@@ -114,5 +184,14 @@ impl Session {
         };
         assert_dense(ids, n);
         metrics.to_vec()
+    }
+}
+
+/// `Ok` when `value` is finite and ≥ 0.
+fn check_non_negative(name: &'static str, value: f64) -> Result<(), SessionError> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(())
+    } else {
+        Err(SessionError::InvalidParameter { name, value })
     }
 }

@@ -52,6 +52,8 @@ pub fn spawn(events: Receiver<EngineEvent>, quiet: bool) -> JoinHandle<()> {
                         b.finish_and_clear();
                     }
                 }
+                // Operator counts and result notices add nothing to the bar.
+                _ => {}
             }
         }
     })

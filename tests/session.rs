@@ -1,0 +1,188 @@
+//! Long-running sessions: parameter edits, events, cancellation, budgets and mesh edits.
+
+mod common;
+
+use rectmesh::TriMesh;
+use rectmesh::components::{FacetGeometry, FacetId};
+use rectmesh::decomposition::DecompositionInput;
+use rectmesh::metric::FacetMetric;
+use rectmesh::shapes::{Shape, ShapeParams, generate};
+use rectmesh_systems::metric::MetricReport;
+use rectmesh_systems::{Params, Session, SessionError};
+
+fn sphere(level: u32) -> TriMesh {
+    generate(
+        Shape::Sphere,
+        &ShapeParams {
+            resolution: level,
+            jitter: 0.0,
+            seed: 1,
+        },
+    )
+}
+
+fn torus() -> TriMesh {
+    generate(
+        Shape::Torus,
+        &ShapeParams {
+            resolution: 16,
+            jitter: 0.2,
+            seed: 5,
+        },
+    )
+}
+
+fn metric_runs(session: &Session) -> usize {
+    session.world().resource::<MetricReport>().runs
+}
+
+fn recosted(session: &Session) -> usize {
+    session.decomposition().greedy.as_ref().unwrap().recosted()
+}
+
+/// The session's facet geometry, in id order.
+fn geometry(session: &mut Session) -> Vec<FacetGeometry> {
+    let world = session.world_mut();
+    let mut rows: Vec<(u32, FacetGeometry)> = world
+        .query::<(&FacetId, &FacetGeometry)>()
+        .iter(world)
+        .map(|(id, g)| (id.0, *g))
+        .collect();
+    rows.sort_by_key(|r| r.0);
+    rows.into_iter().map(|r| r.1).collect()
+}
+
+/// Asserts that no single operator lowers the session's energy any more.
+fn assert_locally_optimal(session: &mut Session) {
+    let geometry = geometry(session);
+    let metrics: Vec<FacetMetric> = session.metrics();
+    let cos_epsilon = session.params().metric.cos_epsilon();
+    let surface = session.surface();
+    let input = DecompositionInput::new(
+        &surface.mesh,
+        &geometry,
+        &metrics,
+        &surface.topology,
+        cos_epsilon,
+    );
+    let greedy = session.decomposition().greedy.as_ref().unwrap();
+    assert!(greedy.converged());
+    let tau = 1e-9 * greedy.energy().max(1.0);
+    if let Some((op, cost)) = greedy.best_operator_exhaustive(&input) {
+        assert!(cost >= -tau, "{op:?} still lowers E by {cost}");
+    }
+}
+
+#[test]
+fn set_beta_reruns_only_the_collapse() {
+    let mut session = Session::new(torus(), Params::default()).unwrap();
+    session.run();
+    let before = session.meshing().meshing.clone().unwrap();
+    let (runs, cost, log) = (
+        metric_runs(&session),
+        recosted(&session),
+        session.decomposition().greedy.as_ref().unwrap().log().len(),
+    );
+    assert_eq!(session.meshing().partitions, 1);
+
+    session.set_beta(1.5).unwrap();
+    assert!(!session.is_done(), "a β edit leaves work to do");
+    session.run();
+    let after = session.meshing().meshing.clone().unwrap();
+    assert_eq!(metric_runs(&session), runs, "no metric work");
+    assert_eq!(recosted(&session), cost, "no greedy work");
+    let greedy = session.decomposition().greedy.as_ref().unwrap();
+    assert_eq!(greedy.log().len(), log);
+    assert_eq!(session.meshing().partitions, 1, "no new partition");
+    assert_eq!(session.meshing().collapses, 1);
+    assert_eq!(after.partition, before.partition);
+    assert_eq!(after.extraction, before.extraction);
+    assert!(
+        after.mesh.polygons.len() < before.mesh.polygons.len()
+            || after.mesh.positions.len() < before.mesh.positions.len(),
+        "a larger β collapses more: {} {} -> {} {}",
+        before.mesh.polygons.len(),
+        before.mesh.positions.len(),
+        after.mesh.polygons.len(),
+        after.mesh.positions.len()
+    );
+    after.mesh.validate().unwrap();
+
+    // The same polygon mesh as a fresh run at that β.
+    let mut params = Params::default();
+    params.meshing.beta = 1.5;
+    let mut fresh = Session::new(torus(), params).unwrap();
+    fresh.run();
+    assert_eq!(fresh.meshing().meshing.as_ref().unwrap().mesh, after.mesh);
+
+    // Setting the same value again is free.
+    session.set_beta(1.5).unwrap();
+    assert!(session.is_done());
+}
+
+#[test]
+fn set_alpha_recosts_without_metric_work() {
+    let mut session = Session::new(torus(), Params::default()).unwrap();
+    session.run();
+    let (runs, cost) = (metric_runs(&session), recosted(&session));
+    session.set_alpha(4.0).unwrap();
+    session.run();
+    assert_eq!(metric_runs(&session), runs, "the metric is not recomputed");
+    assert!(recosted(&session) > cost, "the operators were re-keyed");
+    let greedy = session.decomposition().greedy.as_ref().unwrap();
+    assert_eq!(greedy.params().energy.alpha, 4.0);
+    assert_locally_optimal(&mut session);
+    session
+        .meshing()
+        .meshing
+        .as_ref()
+        .unwrap()
+        .mesh
+        .validate()
+        .unwrap();
+}
+
+#[test]
+fn set_epsilon_recomputes_like_a_fresh_session() {
+    let mut session = Session::new(sphere(8), Params::default()).unwrap();
+    session.run();
+    let runs = metric_runs(&session);
+    session.set_epsilon(25.0).unwrap();
+    session.run();
+    assert_eq!(metric_runs(&session), runs + 1);
+    let mut params = Params::default();
+    params.metric.epsilon_deg = 25.0;
+    let mut fresh = Session::new(sphere(8), params).unwrap();
+    fresh.run();
+    assert_eq!(session.metrics(), fresh.metrics());
+    let (a, b) = (
+        session.decomposition().greedy.as_ref().unwrap(),
+        fresh.decomposition().greedy.as_ref().unwrap(),
+    );
+    assert_eq!(a.generators(), b.generators(), "a cold rebuild");
+    assert_eq!(
+        session.meshing().meshing.as_ref().unwrap().mesh,
+        fresh.meshing().meshing.as_ref().unwrap().mesh
+    );
+}
+
+#[test]
+fn bad_parameters_are_typed_errors_and_change_nothing() {
+    let mut session = Session::new(sphere(4), Params::default()).unwrap();
+    session.run();
+    let params = *session.params();
+    assert!(matches!(
+        session.set_epsilon(90.0),
+        Err(SessionError::InvalidEpsilon(_))
+    ));
+    assert!(matches!(
+        session.set_alpha(f64::NAN),
+        Err(SessionError::InvalidParameter { name: "alpha", .. })
+    ));
+    assert!(matches!(
+        session.set_beta(-1.0),
+        Err(SessionError::InvalidParameter { name: "beta", .. })
+    ));
+    assert_eq!(*session.params(), params);
+    assert!(session.is_done());
+}
