@@ -8,7 +8,8 @@ use rectmesh::decomposition::DecompositionInput;
 use rectmesh::metric::FacetMetric;
 use rectmesh::shapes::{Shape, ShapeParams, generate};
 use rectmesh_systems::metric::MetricReport;
-use rectmesh_systems::{Params, Session, SessionError};
+use rectmesh_systems::{Budget, EngineEvent, EventSink, Params, Phase, Session, SessionError};
+use std::time::Duration;
 
 fn sphere(level: u32) -> TriMesh {
     generate(
@@ -185,4 +186,154 @@ fn bad_parameters_are_typed_errors_and_change_nothing() {
     ));
     assert_eq!(*session.params(), params);
     assert!(session.is_done());
+}
+
+/// The generators and the polygon mesh of a finished session.
+fn outcome(session: &Session) -> (Vec<u32>, rectmesh::polymesh::PolyMesh) {
+    let greedy = session.decomposition().greedy.as_ref().unwrap();
+    (greedy.generators(), session.result().unwrap().mesh.clone())
+}
+
+#[test]
+fn events_drain_from_another_thread() {
+    let (tx, rx) = crossbeam::channel::unbounded();
+    let listener = std::thread::spawn(move || rx.iter().collect::<Vec<EngineEvent>>());
+    let mut session = Session::new(torus(), Params::default()).unwrap();
+    session.world_mut().insert_resource(EventSink(Some(tx)));
+    assert!(session.run());
+    // Dropping the sink hangs the channel up, which ends the listener.
+    session.world_mut().insert_resource(EventSink(None));
+    let events = listener.join().unwrap();
+
+    let greedy = session.decomposition().greedy.as_ref().unwrap();
+    let applied: usize = events
+        .iter()
+        .filter_map(|e| match e {
+            EngineEvent::OperatorsApplied { applied, .. } => Some(*applied),
+            _ => None,
+        })
+        .sum();
+    assert_eq!(applied, greedy.log().len());
+    let last_energy = events.iter().rev().find_map(|e| match e {
+        EngineEvent::OperatorsApplied { energy, .. } => Some(*energy),
+        _ => None,
+    });
+    assert_eq!(last_energy, Some(greedy.energy()));
+    let phases: Vec<(Phase, bool)> = events
+        .iter()
+        .filter_map(|e| match e {
+            EngineEvent::PhaseStarted { phase, .. } => Some((*phase, true)),
+            EngineEvent::PhaseFinished { phase, .. } => Some((*phase, false)),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(
+        phases,
+        [
+            (Phase::Metric, true),
+            (Phase::Metric, false),
+            (Phase::Decomposition, true),
+            (Phase::Decomposition, false),
+            (Phase::Meshing, true),
+            (Phase::Meshing, false),
+        ]
+    );
+    assert_eq!(
+        events.last(),
+        Some(&EngineEvent::ResultReady {
+            polygons: session.result().unwrap().mesh.polygons.len()
+        })
+    );
+}
+
+#[test]
+fn budgets_report_and_do_not_change_the_result() {
+    let mut reference = Session::new(sphere(10), Params::default()).unwrap();
+    assert!(reference.run());
+    let expected = outcome(&reference);
+
+    let mut session = Session::new(sphere(10), Params::default()).unwrap();
+    assert!(session.result().is_none());
+    let first = session.step_with(Budget::Operators(5));
+    assert_eq!(first.applied, 5);
+    assert_eq!(first.phase, Phase::Decomposition);
+    assert!(!first.done && !first.cancelled);
+    let energy = first.energy.unwrap();
+    let second = session.step_with(Budget::Operators(7));
+    assert_eq!(second.applied, 7);
+    assert!(second.energy.unwrap() < energy, "each operator lowers E");
+    let mut applied = first.applied + second.applied;
+    let mut steps = 0;
+    loop {
+        let r = session.step_with(Budget::Time(Duration::ZERO));
+        applied += r.applied;
+        steps += 1;
+        assert!(steps < 10_000);
+        if r.done {
+            assert_eq!(r.phase, Phase::Meshing);
+            break;
+        }
+    }
+    assert!(
+        steps > 1,
+        "a zero time budget still makes progress, one slice a time"
+    );
+    assert_eq!(
+        applied,
+        session.decomposition().greedy.as_ref().unwrap().log().len()
+    );
+    assert_eq!(outcome(&session), expected);
+    let result = session.result().unwrap();
+    assert!(result.up_to_date);
+    assert_eq!(
+        result.energy,
+        session.decomposition().greedy.as_ref().unwrap().energy()
+    );
+}
+
+#[test]
+fn cancelling_leaves_a_session_that_reaches_the_same_result() {
+    let mut reference = Session::new(sphere(12), Params::default()).unwrap();
+    assert!(reference.run());
+    let expected = outcome(&reference);
+
+    // A request made before a run stops it at the first slice boundary.
+    let mut session = Session::new(sphere(12), Params::default()).unwrap();
+    let handle = session.cancel_handle();
+    session.step_with(Budget::Operators(3));
+    handle.cancel();
+    assert!(!session.run(), "cancelled");
+    assert!(!handle.is_cancelled(), "the request is consumed");
+    assert!(session.result().is_none());
+    assert!(session.run());
+    assert_eq!(outcome(&session), expected);
+
+    // A request from another thread, while the greedy runs in one long schedule run.
+    let (tx, rx) = crossbeam::channel::unbounded();
+    let mut session = Session::new(sphere(12), Params::default()).unwrap();
+    session.world_mut().insert_resource(EventSink(Some(tx)));
+    let handle = session.cancel_handle();
+    let canceller = std::thread::spawn(move || {
+        for e in rx {
+            // Sent before the greedy is built, which takes longer than this thread's reaction.
+            if matches!(
+                e,
+                EngineEvent::PhaseStarted {
+                    phase: Phase::Decomposition,
+                    ..
+                }
+            ) {
+                handle.cancel();
+                break;
+            }
+        }
+    });
+    let finished = session.run();
+    canceller.join().unwrap();
+    session.world_mut().insert_resource(EventSink(None));
+    let ops = session.decomposition().greedy.as_ref().unwrap().log().len();
+    assert!(!finished, "the request stops the run before convergence ({ops} operators)");
+    assert!(!session.decomposition().converged());
+    assert!(session.run());
+    assert_eq!(outcome(&session), expected);
 }

@@ -14,7 +14,7 @@ use rectmesh::metric::FacetMetric;
 use std::collections::HashMap;
 use std::time::Instant;
 
-use crate::events::{EngineEvent, EventSink, Phase};
+use crate::events::{CancelHandle, EngineEvent, EventSink, Phase};
 use crate::messages::{
     AlphaChanged, ConformityChanged, CoverageChanged, GeneratorsChanged, MetricsChanged,
 };
@@ -74,6 +74,7 @@ pub fn decomposition_system(
     budget: Res<DecompositionBudget>,
     pool: Res<EnginePool>,
     sink: Res<EventSink>,
+    cancel: Res<CancelHandle>,
     mut state: ResMut<DecompositionState>,
     mut facets: Query<(&FacetId, &FacetGeometry, &FacetMetric, &mut Coverage)>,
     mut vertices: Query<(&VertexId, &mut Conformity)>,
@@ -154,7 +155,7 @@ pub fn decomposition_system(
     // Stepped in slices so that progress reaches the host during a long run; the result does not
     // depend on how the budget is sliced.
     let mut outcome = StepOutcome::default();
-    while outcome.applied < budget.0 && !greedy.converged() {
+    while outcome.applied < budget.0 && !greedy.converged() && !cancel.is_cancelled() {
         let slice = PROGRESS_SLICE.min(budget.0 - outcome.applied);
         let part = pool.install(|| greedy.step(&input, slice));
         outcome.applied += part.applied;

@@ -4,6 +4,8 @@
 
 use bevy_ecs::resource::Resource;
 use crossbeam::channel::Sender;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// A stage of the pipeline.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -78,5 +80,33 @@ impl EventSink {
         if let Some(tx) = &self.0 {
             let _ = tx.send(event);
         }
+    }
+}
+
+/// A cloneable request to stop the engine at its next step boundary.
+///
+/// The decomposition checks it before each slice of operators (so it also interrupts a long
+/// schedule run); the metric and the meshing, which are not sliced, finish the run they are in.
+/// Stopping leaves every resource consistent: the greedy stands after its last applied operator, so
+/// stepping again continues exactly where the uninterrupted run would be, and reaches the same
+/// result. [`crate::Session::step`] and [`crate::Session::run`] consume the request when they
+/// return; a host running its own schedule calls [`CancelHandle::reset`] itself.
+#[derive(Clone, Debug, Default, bevy_ecs::resource::Resource)]
+pub struct CancelHandle(Arc<AtomicBool>);
+
+impl CancelHandle {
+    /// Asks the engine to stop at its next step boundary (from any thread).
+    pub fn cancel(&self) {
+        self.0.store(true, Ordering::SeqCst);
+    }
+
+    /// Whether a stop was requested and not consumed yet.
+    pub fn is_cancelled(&self) -> bool {
+        self.0.load(Ordering::SeqCst)
+    }
+
+    /// Withdraws a pending request; returns whether there was one.
+    pub fn reset(&self) -> bool {
+        self.0.swap(false, Ordering::SeqCst)
     }
 }

@@ -20,14 +20,14 @@ pub mod session;
 pub mod world;
 
 pub use decomposition::{DecompositionBudget, DecompositionState, Generator};
-pub use events::{EngineEvent, EventSink, Phase};
+pub use events::{CancelHandle, EngineEvent, EventSink, Phase};
 pub use meshing::{MeshingState, Region};
 pub use messages::{
     AlphaChanged, BetaChanged, ConformityChanged, CoverageChanged, EpsilonChanged,
     GeneratorsChanged, MeshEdited, MetricsChanged, RegionsChanged, SurfaceChanged,
 };
 pub use params::{EnginePool, Params, Stage};
-pub use session::{Session, SessionError};
+pub use session::{Budget, SLICE, Session, SessionError, SessionResult, StepReport};
 pub use world::{Surface, load_surface};
 
 use bevy_ecs::message::{MessageRegistry, message_update_system};
@@ -54,6 +54,7 @@ pub fn init_world(world: &mut World, params: Params) {
     }
     world.insert_resource(params);
     world.init_resource::<EventSink>();
+    world.init_resource::<CancelHandle>();
     world.init_resource::<metric::MetricReport>();
     MessageRegistry::register_message::<SurfaceChanged>(world);
     MessageRegistry::register_message::<MetricsChanged>(world);

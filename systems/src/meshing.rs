@@ -45,6 +45,10 @@ pub struct MeshingState {
     pub seconds: f64,
     /// β changed since [`MeshingState::meshing`] was made: only its collapse is out of date.
     pub recollapse: bool,
+    /// E = E_v + α·E_f of the generator set [`MeshingState::meshing`] was made from.
+    pub energy: f64,
+    /// The number of generators it was made from.
+    pub generators: usize,
     /// Full meshing runs (partition, extraction and collapse) so far.
     pub partitions: usize,
     /// Collapse-only runs (after a β edit) so far.
@@ -153,6 +157,8 @@ pub fn meshing_system(
     state.stale = false;
     state.recollapse = false;
     state.partitions += 1;
+    state.energy = greedy.energy();
+    state.generators = generators.len();
     state.seconds = start.elapsed().as_secs_f64();
     sink.send(EngineEvent::PhaseFinished {
         phase: Phase::Meshing,

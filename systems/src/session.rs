@@ -5,8 +5,11 @@ use bevy_ecs::schedule::SingleThreadedExecutor;
 use rectmesh::TriMesh;
 use rectmesh::components::FacetId;
 use rectmesh::metric::{FacetMetric, InvalidEpsilon};
+use rectmesh::polymesh::PolyMesh;
+use std::time::{Duration, Instant};
 
-use crate::decomposition::DecompositionState;
+use crate::decomposition::{DecompositionBudget, DecompositionState};
+use crate::events::{CancelHandle, Phase};
 use crate::meshing::MeshingState;
 use crate::messages::{AlphaChanged, BetaChanged, EpsilonChanged};
 use crate::params::{Params, Stage};
@@ -30,6 +33,51 @@ pub enum SessionError {
         /// The value refused.
         value: f64,
     },
+}
+
+/// How much work one [`Session::step_with`] may do.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Budget {
+    /// At most this many greedy operators (the metric or the meshing, when due, run whole).
+    Operators(usize),
+    /// Schedule runs of [`SLICE`] operators until this much wall time has passed; the time is
+    /// checked between runs, so a metric or meshing phase in progress finishes first.
+    Time(Duration),
+    /// Until every requested stage is up to date (or a cancel request).
+    Unlimited,
+}
+
+/// Operators per schedule run under [`Budget::Time`] and [`Budget::Unlimited`].
+pub const SLICE: usize = 64;
+
+/// What one [`Session::step_with`] did and where the session stands.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepReport {
+    /// The phase the session is in after the step (the one that has work left, or
+    /// [`Phase::Meshing`] when everything is done).
+    pub phase: Phase,
+    /// E = E_v + α·E_f of the current generator set (`None` before the greedy exists).
+    pub energy: Option<f64>,
+    /// Greedy operators applied during the step.
+    pub applied: usize,
+    /// Every requested stage is up to date.
+    pub done: bool,
+    /// The step stopped early on a cancel request (consumed).
+    pub cancelled: bool,
+}
+
+/// The latest complete result of a session and its key figures.
+#[derive(Clone, Copy, Debug)]
+pub struct SessionResult<'a> {
+    /// The polygon mesh.
+    pub mesh: &'a PolyMesh,
+    /// The generator count it was made from.
+    pub generators: usize,
+    /// E = E_v + α·E_f of that generator set.
+    pub energy: f64,
+    /// Whether it reflects every edit so far (false while a newer result is being computed: the
+    /// previous one stays readable until the new one replaces it whole).
+    pub up_to_date: bool,
 }
 
 /// One surface being remeshed: a World holding its facets and vertices, and the engine's Schedule.
@@ -71,13 +119,94 @@ impl Session {
         })
     }
 
+    /// A handle that stops [`Session::run`] / [`Session::step_with`] at the next step boundary,
+    /// from any thread. Every clone controls this session.
+    pub fn cancel_handle(&self) -> CancelHandle {
+        self.world.resource::<CancelHandle>().clone()
+    }
+
+    /// The phase with work left ([`Phase::Meshing`] once everything is done).
+    pub fn phase(&self) -> Phase {
+        let d = self.world.resource::<DecompositionState>();
+        match &d.greedy {
+            None => Phase::Metric,
+            Some(g) if !g.converged() => Phase::Decomposition,
+            Some(_) => Phase::Meshing,
+        }
+    }
+
+    /// Works within `budget` and reports. Several schedule runs may happen; the result of the
+    /// whole session does not depend on how its work is cut into steps (the greedy's state after k
+    /// operators is the same whatever the budgets that got there).
+    pub fn step_with(&mut self, budget: Budget) -> StepReport {
+        let applied_before = self.decomposition().applied;
+        let start = Instant::now();
+        let mut cancelled = false;
+        let done = match budget {
+            Budget::Operators(k) => {
+                let previous = *self.world.resource::<DecompositionBudget>();
+                self.world.insert_resource(DecompositionBudget(k));
+                let (done, c) = self.run_once();
+                self.world.insert_resource(previous);
+                cancelled = c;
+                done
+            }
+            Budget::Time(_) | Budget::Unlimited => {
+                let previous = *self.world.resource::<DecompositionBudget>();
+                self.world
+                    .insert_resource(DecompositionBudget(SLICE.min(previous.0)));
+                let done = loop {
+                    let (done, c) = self.run_once();
+                    if done || c {
+                        cancelled = c;
+                        break done;
+                    }
+                    if let Budget::Time(limit) = budget
+                        && start.elapsed() >= limit
+                    {
+                        break false;
+                    }
+                };
+                self.world.insert_resource(previous);
+                done
+            }
+        };
+        StepReport {
+            phase: self.phase(),
+            energy: self.decomposition().greedy.as_ref().map(|g| g.energy()),
+            applied: self.decomposition().applied - applied_before,
+            done,
+            cancelled,
+        }
+    }
+
+    /// One schedule run; (done, a cancel request was consumed).
+    fn run_once(&mut self) -> (bool, bool) {
+        self.schedule.run(&mut self.world);
+        self.pending = false;
+        let cancelled = self.world.resource::<CancelHandle>().reset();
+        (self.is_done(), cancelled && !self.is_done())
+    }
+
+    /// The latest complete polygon mesh and its figures (`None` before the first one).
+    pub fn result(&self) -> Option<SessionResult<'_>> {
+        let state = self.meshing();
+        let meshing = state.meshing.as_ref()?;
+        Some(SessionResult {
+            mesh: &meshing.mesh,
+            generators: state.generators,
+            energy: state.energy,
+            up_to_date: self.is_done(),
+        })
+    }
+
     /// One schedule run: every stage catches up on its messages, and the decomposition applies up to
     /// its [`crate::DecompositionBudget`] of operators. Returns whether every requested stage is up
     /// to date.
+    ///
+    /// A pending cancel request stops the decomposition at its next slice and is consumed.
     pub fn step(&mut self) -> bool {
-        self.schedule.run(&mut self.world);
-        self.pending = false;
-        self.is_done()
+        self.run_once().0
     }
 
     /// Whether every requested stage is up to date.
@@ -91,9 +220,19 @@ impl Session {
                 && (until < Stage::Partition || self.world.resource::<MeshingState>().is_done()))
     }
 
-    /// Runs the engine until every requested stage is up to date.
-    pub fn run(&mut self) {
-        while !self.step() {}
+    /// Runs the engine until every requested stage is up to date (returns true) or a cancel
+    /// request arrives through a [`CancelHandle`] (returns false at the next step boundary, the
+    /// request consumed; the session stays valid and a later `run` continues to the same result).
+    pub fn run(&mut self) -> bool {
+        loop {
+            let (done, cancelled) = self.run_once();
+            if done {
+                return true;
+            }
+            if cancelled {
+                return false;
+            }
+        }
     }
 
     /// Sets ε (degrees, in (0, 90)). Every metric is recomputed and the greedy rebuilt from
