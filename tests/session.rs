@@ -2,8 +2,9 @@
 
 mod common;
 
+use glam::DVec3;
 use rectmesh::TriMesh;
-use rectmesh::components::{FacetGeometry, FacetId};
+use rectmesh::components::{FacetGeometry, FacetId, VertexId};
 use rectmesh::decomposition::DecompositionInput;
 use rectmesh::metric::FacetMetric;
 use rectmesh::shapes::{Shape, ShapeParams, generate};
@@ -332,8 +333,103 @@ fn cancelling_leaves_a_session_that_reaches_the_same_result() {
     canceller.join().unwrap();
     session.world_mut().insert_resource(EventSink(None));
     let ops = session.decomposition().greedy.as_ref().unwrap().log().len();
-    assert!(!finished, "the request stops the run before convergence ({ops} operators)");
+    assert!(
+        !finished,
+        "the request stops the run before convergence ({ops} operators)"
+    );
     assert!(!session.decomposition().converged());
     assert!(session.run());
     assert_eq!(outcome(&session), expected);
+}
+
+/// Moves of a geodesic disc covering 1% of the unit sphere's area (cap cos θ = 0.98, around the
+/// first vertex), each vertex displaced by 2% of the disc radius θ along its normal.
+fn disc_moves(mesh: &TriMesh) -> Vec<(VertexId, DVec3)> {
+    let centre = mesh.positions[0].normalize();
+    let radius = 0.98f64.acos();
+    mesh.positions
+        .iter()
+        .enumerate()
+        .filter(|(_, p)| p.normalize().dot(centre) >= 0.98)
+        .map(|(v, p)| (VertexId(v as u32), *p + p.normalize() * (0.02 * radius)))
+        .collect()
+}
+
+#[test]
+fn a_local_edit_recomputes_few_metrics_exactly() {
+    let mut session = Session::new(sphere(12), Params::default()).unwrap();
+    assert!(session.run());
+    let n = session.surface().mesh.facet_count();
+    let before = session.result().unwrap().mesh.clone();
+    let moves = disc_moves(&session.surface().mesh);
+    assert!(moves.len() > 3);
+    let edited = session.move_vertices(&moves).unwrap();
+    assert!(edited > 0);
+    assert!(!session.is_done());
+    // The previous result stays readable until the new one is complete.
+    assert_eq!(session.result().unwrap().mesh, &before);
+    assert!(!session.result().unwrap().up_to_date);
+    assert!(session.run());
+
+    let edited_mesh = session.surface().mesh.clone();
+    let reference = common::Prepared::new(edited_mesh.clone(), 15.0, 1);
+    assert_eq!(
+        geometry(&mut session),
+        reference.geometry,
+        "geometry of a fresh load"
+    );
+    let metrics = session.metrics();
+    assert_eq!(metrics.len(), n);
+    for (f, (m, r)) in metrics.iter().zip(&reference.metrics).enumerate() {
+        assert_eq!(m, r, "facet {f}");
+    }
+    let report = *session.world().resource::<MetricReport>();
+    assert_eq!(report.incremental_runs, 1);
+    assert!(report.recomputed > 0);
+    assert!(
+        report.recomputed * 10 < n,
+        "{} of {n} facets recomputed",
+        report.recomputed
+    );
+    assert_eq!(session.decomposition().warm_starts, 1);
+    assert_locally_optimal(&mut session);
+
+    let result = session.result().unwrap();
+    assert!(result.up_to_date);
+    result.mesh.validate().unwrap();
+    let mut fresh = Session::new(edited_mesh, Params::default()).unwrap();
+    assert!(fresh.run());
+    let (e, e0) = (result.energy, fresh.result().unwrap().energy);
+    assert!(
+        (e - e0).abs() <= 0.05 * e0,
+        "energy after the edit {e} vs a fresh run {e0}"
+    );
+}
+
+#[test]
+fn bad_edits_are_typed_errors_and_change_nothing() {
+    let mut session = Session::new(sphere(4), Params::default()).unwrap();
+    assert!(session.run());
+    let mesh = session.surface().mesh.clone();
+    let count = mesh.vertex_count();
+    let ok = (VertexId(0), DVec3::new(0.0, 0.0, 1.1));
+    assert!(matches!(
+        session.move_vertices(&[ok, (VertexId(count as u32), DVec3::ZERO)]),
+        Err(SessionError::VertexOutOfRange { .. })
+    ));
+    assert!(matches!(
+        session.move_vertices(&[ok, (VertexId(1), DVec3::new(f64::NAN, 0.0, 0.0))]),
+        Err(SessionError::NonFinitePosition { vertex: 1 })
+    ));
+    assert_eq!(session.surface().mesh.positions, mesh.positions);
+    assert!(session.is_done());
+    assert_eq!(session.move_vertices(&[]).unwrap(), 0);
+    // Moving a vertex to where it is changes nothing.
+    assert_eq!(
+        session
+            .move_vertices(&[(VertexId(2), mesh.positions[2])])
+            .unwrap(),
+        0
+    );
+    assert!(session.is_done());
 }

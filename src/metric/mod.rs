@@ -22,6 +22,7 @@
 //! rocker-arm, fandisk, elephant and amo hashed identically to the plain floods' as well).
 
 mod compute;
+pub mod dirty;
 pub mod largest_rect;
 pub mod simplify;
 mod tolerance_region;
@@ -29,6 +30,7 @@ mod tolerance_region;
 pub use compute::{
     MetricInput, MetricStats, compute_facet_metric, compute_metrics, compute_metrics_of,
 };
+pub use dirty::metric_dirty_set;
 pub use largest_rect::{OrientedRect, RectSearch, Segment2};
 
 use glam::{DVec2, DVec3};

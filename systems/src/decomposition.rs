@@ -54,6 +54,8 @@ pub struct DecompositionState {
     pub seconds: f64,
     /// Operators applied since the World was initialised, over every rebuild of the greedy.
     pub applied: usize,
+    /// Rebuilds that started warm, from the previous generators (after a vertex edit).
+    pub warm_starts: usize,
 }
 
 impl DecompositionState {
@@ -64,6 +66,12 @@ impl DecompositionState {
 }
 
 /// Builds the greedy state on [`MetricsChanged`] and applies a budget of operators per run.
+///
+/// A whole-mesh metric change (`facets: None`) rebuilds the greedy cold. A partial one (a vertex
+/// edit) rebuilds it warm: candidates, sets and queue are rebuilt over the whole surface (every
+/// operator is re-costed once), the previous generators whose facet still induces a candidate are
+/// placed, and the greedy resumes from there. The dirty-set path of `notes/algorithm.md` §7, which
+/// re-costs only operators near the changed metrics, is not built.
 #[allow(clippy::too_many_arguments)]
 pub fn decomposition_system(
     mut commands: Commands,
@@ -83,7 +91,8 @@ pub fn decomposition_system(
     mut conformity_changed: MessageWriter<ConformityChanged>,
 ) {
     let rebuild = !metrics_changed.is_empty();
-    metrics_changed.clear();
+    // A warm start needs every change to be partial (an edit) and a previous state.
+    let partial = metrics_changed.read().all(|m| m.facets.is_some());
     let realpha = !alpha_changed.is_empty();
     alpha_changed.clear();
     if params.until < Stage::Decomposition {
@@ -110,8 +119,21 @@ pub fn decomposition_system(
         &surface.topology,
         cos_epsilon,
     );
+    let nv = surface.mesh.vertex_count();
+    let mut vchunks = vertices
+        .contiguous_iter_mut()
+        .expect("vertex components are dense");
+    let (vids, mut conformity) = vchunks.next().expect("one vertex table");
+    assert_dense(vids, nv);
     let start = Instant::now();
     if rebuild {
+        // The previous generators, by facet, seed a warm start after an edit.
+        let previous: Option<Vec<u32>> = state.greedy.as_ref().filter(|_| partial).map(|g| {
+            g.generators()
+                .iter()
+                .map(|&c| g.candidates().list[c as usize].facet)
+                .collect()
+        });
         let removed: Vec<u32> = state.entities.keys().copied().collect();
         for (_, e) in state.entities.drain() {
             commands.entity(e).despawn();
@@ -128,14 +150,49 @@ pub fn decomposition_system(
             total: 0,
         });
         let decomposition = params.decomposition;
-        state.greedy = Some(pool.install(|| Greedy::new(&input, decomposition)));
-        coverage.iter_mut().for_each(|c| c.0 = 0);
+        let greedy = match &previous {
+            Some(facets) => pool.install(|| Greedy::warm(&input, decomposition, facets)),
+            None => pool.install(|| Greedy::new(&input, decomposition)),
+        };
+        // Mirror the starting state whole: coverage, conformity and one entity per generator.
+        for (c, &v) in coverage.iter_mut().zip(greedy.coverage()) {
+            c.0 = v;
+        }
+        for (c, &e) in conformity.iter_mut().zip(greedy.vertex_energies()) {
+            c.0 = e;
+        }
+        let placed = greedy.generators();
+        for &a in &placed {
+            let facet = greedy.candidates().list[a as usize].facet;
+            let e = commands
+                .spawn(Generator {
+                    candidate: a,
+                    facet,
+                })
+                .id();
+            state.entities.insert(a, e);
+        }
+        if !placed.is_empty() {
+            generators_changed.write(GeneratorsChanged {
+                added: placed,
+                removed: Vec::new(),
+            });
+            coverage_changed.write(CoverageChanged {
+                facets: (0..n as u32).collect(),
+            });
+            conformity_changed.write(ConformityChanged {
+                vertices: (0..nv as u32).collect(),
+            });
+        }
+        state.warm_starts += previous.is_some() as usize;
+        state.greedy = Some(greedy);
     }
     let DecompositionState {
         greedy,
         entities,
         seconds,
         applied,
+        ..
     } = &mut *state;
     let Some(greedy) = greedy.as_mut() else {
         return;
@@ -176,12 +233,6 @@ pub fn decomposition_system(
     let converged = greedy.converged();
     let (coverage_now, energies) = (greedy.coverage(), greedy.vertex_energies());
 
-    let nv = surface.mesh.vertex_count();
-    let mut vchunks = vertices
-        .contiguous_iter_mut()
-        .expect("vertex components are dense");
-    let (vids, mut conformity) = vchunks.next().expect("one vertex table");
-    assert_dense(vids, nv);
     let mut added = Vec::new();
     let mut removed = Vec::new();
 

@@ -1,32 +1,49 @@
-//! The metric stage as a system: recomputes every facet's [`FacetMetric`] when the surface changes.
+//! The metric stage as a system: computes every facet's [`FacetMetric`] when the surface or ε
+//! changes, and after a vertex edit ([`MeshEdited`]) only the facets of the dirty set D_M
+//! ([`metric_dirty_set`], `notes/algorithm.md` §7), each by the per-facet path
+//! ([`compute_metrics_of`]), which equals the shared whole-mesh computation bit for bit.
 
 use bevy_ecs::prelude::*;
+use glam::DVec3;
 use rectmesh::components::{FacetGeometry, FacetId};
-use rectmesh::metric::{FacetMetric, MetricInput, MetricStats, compute_metrics};
+use rectmesh::metric::{
+    FacetMetric, MetricInput, MetricStats, compute_metrics, compute_metrics_of, metric_dirty_set,
+};
 use std::time::Instant;
 
 use crate::events::{EngineEvent, EventSink, Phase};
-use crate::messages::{EpsilonChanged, MetricsChanged, SurfaceChanged};
+use crate::messages::{EpsilonChanged, MeshEdited, MetricsChanged, SurfaceChanged};
 use crate::params::{EnginePool, Params};
 use crate::world::{Surface, assert_dense};
 
 /// What the last metric computation did.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Resource)]
 pub struct MetricReport {
-    /// Counters of the computation.
+    /// Counters of the last whole-mesh computation (an incremental run leaves them).
     pub stats: MetricStats,
-    /// Wall time in seconds.
+    /// Wall time of the last run in seconds.
     pub seconds: f64,
-    /// How many times the metric stage ran.
+    /// How many times the metric stage ran (whole or incremental).
     pub runs: usize,
+    /// How many of those runs were incremental (after a vertex edit).
+    pub incremental_runs: usize,
+    /// Facets whose metric the last run computed (all of them for a whole run, |D_M| after an
+    /// edit).
+    pub recomputed: usize,
+    /// The fixed-point scale of the exact normal sums in the last run: it depends on the largest
+    /// facet area, and an edit that changes it makes every metric stale (its rounding changes).
+    pub fixed_point_scale: f64,
 }
 
-/// Reads [`SurfaceChanged`] and [`EpsilonChanged`]; computes the metric of every facet into the facets' [`FacetMetric`]
-/// components on the engine pool; writes [`MetricsChanged`].
+/// Reads [`SurfaceChanged`] and [`EpsilonChanged`] (whole recomputation) and [`MeshEdited`]
+/// (recomputation of D_M only, or whole when the fixed-point scale moved); writes the facets'
+/// [`FacetMetric`] components on the engine pool and then [`MetricsChanged`] naming the facets
+/// recomputed (`None`: all).
 #[allow(clippy::too_many_arguments)]
 pub fn metric_system(
     mut surface_changed: MessageReader<SurfaceChanged>,
     mut epsilon_changed: MessageReader<EpsilonChanged>,
+    mut mesh_edited: MessageReader<MeshEdited>,
     surface: Option<Res<Surface>>,
     params: Res<Params>,
     pool: Res<EnginePool>,
@@ -35,10 +52,17 @@ pub fn metric_system(
     mut report: ResMut<MetricReport>,
     mut changed: MessageWriter<MetricsChanged>,
 ) {
-    let whole = !surface_changed.is_empty() || !epsilon_changed.is_empty();
+    let mut whole = !surface_changed.is_empty() || !epsilon_changed.is_empty();
     surface_changed.clear();
     epsilon_changed.clear();
-    if !whole {
+    let mut edited: Vec<(u32, DVec3)> = Vec::new();
+    for m in mesh_edited.read() {
+        edited.extend_from_slice(&m.facets);
+    }
+    // The first old normal of a facet edited twice is the one before both edits.
+    edited.sort_by_key(|e| e.0);
+    edited.dedup_by_key(|e| e.0);
+    if !whole && edited.is_empty() {
         return;
     }
     let Some(surface) = surface else { return };
@@ -55,16 +79,64 @@ pub fn metric_system(
     );
     assert_dense(ids, n);
     let start = Instant::now();
-    sink.send(EngineEvent::PhaseStarted {
-        phase: Phase::Metric,
-        total: n,
-    });
     let input = MetricInput::new(
         &surface.mesh.positions,
         &surface.mesh.triangles,
         geometry,
         &surface.topology,
     );
+    if report.runs == 0 || input.fixed_point_scale != report.fixed_point_scale {
+        whole = true;
+    }
+    if !whole {
+        // D_M from the normals before and after the edit, seeded by the edited facets and every
+        // facet sharing a vertex with one.
+        let new_normals: Vec<DVec3> = geometry.iter().map(|g| g.normal).collect();
+        let mut old_normals = new_normals.clone();
+        let mut seeds = Vec::new();
+        for &(f, old) in &edited {
+            old_normals[f as usize] = old;
+            for &v in &surface.mesh.triangles[f as usize] {
+                seeds.extend_from_slice(surface.topology.vertex_facets(v));
+            }
+        }
+        seeds.sort_unstable();
+        seeds.dedup();
+        let epsilon = params.metric.epsilon_deg;
+        let dirty = pool.install(|| {
+            metric_dirty_set(
+                &surface.topology,
+                &[&old_normals, &new_normals],
+                &seeds,
+                epsilon,
+            )
+        });
+        sink.send(EngineEvent::PhaseStarted {
+            phase: Phase::Metric,
+            total: dirty.len(),
+        });
+        let fresh = pool.install(|| compute_metrics_of(&input, &params.metric, &dirty));
+        for (&f, m) in dirty.iter().zip(fresh) {
+            metrics[f as usize] = m;
+        }
+        let seconds = start.elapsed().as_secs_f64();
+        sink.send(EngineEvent::PhaseFinished {
+            phase: Phase::Metric,
+            seconds,
+        });
+        report.seconds = seconds;
+        report.runs += 1;
+        report.incremental_runs += 1;
+        report.recomputed = dirty.len();
+        changed.write(MetricsChanged {
+            facets: Some(dirty),
+        });
+        return;
+    }
+    sink.send(EngineEvent::PhaseStarted {
+        phase: Phase::Metric,
+        total: n,
+    });
     let progress = |done: usize| {
         sink.send(EngineEvent::Progress {
             phase: Phase::Metric,
@@ -82,6 +154,9 @@ pub fn metric_system(
         stats,
         seconds,
         runs: report.runs + 1,
+        incremental_runs: report.incremental_runs,
+        recomputed: n,
+        fixed_point_scale: input.fixed_point_scale,
     };
     changed.write(MetricsChanged { facets: None });
 }

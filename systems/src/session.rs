@@ -2,16 +2,18 @@
 
 use bevy_ecs::prelude::*;
 use bevy_ecs::schedule::SingleThreadedExecutor;
+use glam::DVec3;
 use rectmesh::TriMesh;
-use rectmesh::components::FacetId;
+use rectmesh::components::{FacetGeometry, FacetId, VertexId};
 use rectmesh::metric::{FacetMetric, InvalidEpsilon};
 use rectmesh::polymesh::PolyMesh;
+use rectmesh::smoothing::smooth_facet_normals;
 use std::time::{Duration, Instant};
 
 use crate::decomposition::{DecompositionBudget, DecompositionState};
 use crate::events::{CancelHandle, Phase};
 use crate::meshing::MeshingState;
-use crate::messages::{AlphaChanged, BetaChanged, EpsilonChanged};
+use crate::messages::{AlphaChanged, BetaChanged, EpsilonChanged, MeshEdited};
 use crate::params::{Params, Stage};
 use crate::world::{Surface, assert_dense, load_surface};
 use crate::{add_systems, init_world};
@@ -25,6 +27,20 @@ pub enum SessionError {
     /// The mesh has no facets.
     #[error("the mesh has no facets")]
     EmptyMesh,
+    /// A vertex id of an edit is not a vertex of the surface.
+    #[error("vertex {vertex} is out of range (the surface has {count} vertices)")]
+    VertexOutOfRange {
+        /// The id.
+        vertex: u32,
+        /// The surface's vertex count.
+        count: usize,
+    },
+    /// A position of an edit has a NaN or infinite coordinate.
+    #[error("the new position of vertex {vertex} is not finite")]
+    NonFinitePosition {
+        /// The vertex.
+        vertex: u32,
+    },
     /// A parameter is out of its range (α and β must be finite and ≥ 0).
     #[error("{name} must be finite and non-negative, got {value}")]
     InvalidParameter {
@@ -279,6 +295,79 @@ impl Session {
         self.world.write_message(BetaChanged);
         self.pending = true;
         Ok(())
+    }
+
+    /// Moves vertices (`(id, new position)`; a later pair for the same id wins). The positions
+    /// and the [`FacetGeometry`] of every facet whose geometry changed are updated at once, and
+    /// [`MeshEdited`] names those facets with their previous normals. At the next step the metric
+    /// is recomputed only on the dirty set D_M (`notes/algorithm.md` §7) — or whole, if the edit
+    /// changed the largest facet area's power of two, on which the exact normal sums' rounding
+    /// depends — the greedy is rebuilt warm from the current generators, and the meshing re-runs
+    /// whole. The previous result stays readable through [`Session::result`] until the new one
+    /// replaces it. The topology is unchanged.
+    ///
+    /// Every pair is checked before anything changes: on error the session is unchanged. Returns
+    /// the number of facets whose geometry changed.
+    pub fn move_vertices(&mut self, moves: &[(VertexId, DVec3)]) -> Result<usize, SessionError> {
+        let count = self.surface().mesh.vertex_count();
+        for &(VertexId(v), p) in moves {
+            if v as usize >= count {
+                return Err(SessionError::VertexOutOfRange { vertex: v, count });
+            }
+            if !p.is_finite() {
+                return Err(SessionError::NonFinitePosition { vertex: v });
+            }
+        }
+        if moves.is_empty() {
+            return Ok(0);
+        }
+        let smoothing = self.params().smoothing;
+        let (new_geometry, moved_facets) = {
+            let mut surface = self.world.resource_mut::<Surface>();
+            let surface = &mut *surface;
+            let mut moved_facets = Vec::new();
+            for &(VertexId(v), p) in moves {
+                if surface.mesh.positions[v as usize] != p {
+                    surface.mesh.positions[v as usize] = p;
+                    moved_facets.extend_from_slice(surface.topology.vertex_facets(v));
+                }
+            }
+            moved_facets.sort_unstable();
+            moved_facets.dedup();
+            // Whole-surface geometry (cheap next to the metric) so that the degenerate-facet
+            // fallback and the optional smoothing are exactly those of a fresh load.
+            let mut geometry = FacetGeometry::of_mesh(&surface.mesh, &surface.topology);
+            if let Some(smoothing) = smoothing {
+                let raw: Vec<_> = geometry.iter().map(|g| g.normal).collect();
+                let smoothed = smooth_facet_normals(&surface.mesh, &raw, &smoothing);
+                for (g, n) in geometry.iter_mut().zip(smoothed) {
+                    g.normal = n;
+                }
+            }
+            (geometry, moved_facets)
+        };
+        let n = new_geometry.len();
+        let mut q = self.world.query::<(&FacetId, &mut FacetGeometry)>();
+        let mut chunks = q
+            .contiguous_iter_mut(&mut self.world)
+            .expect("facet components are dense");
+        let (ids, mut geometry) = chunks.next().expect("one facet table");
+        assert_dense(ids, n);
+        let mut edited = Vec::new();
+        let mut moved = moved_facets.iter().peekable();
+        for (f, (slot, new)) in geometry.iter_mut().zip(&new_geometry).enumerate() {
+            let touched = moved.next_if(|&&m| m as usize == f).is_some();
+            if touched || *slot != *new {
+                edited.push((f as u32, slot.normal));
+                *slot = *new;
+            }
+        }
+        let changed = edited.len();
+        if changed > 0 {
+            self.world.write_message(MeshEdited { facets: edited });
+            self.pending = true;
+        }
+        Ok(changed)
     }
 
     /// The parameters in force.
