@@ -7,8 +7,21 @@
 //! [`world`]); a host with several surfaces runs several Sessions.
 //!
 //! Parallel work runs inside systems on the engine's own rayon pool ([`EnginePool`]), which the host
-//! sizes; results are identical whatever its size. The engine never prints: progress and phase
-//! changes go to an optional crossbeam channel ([`EventSink`]).
+//! sizes (insert one before [`init_world`], or set [`Params::threads`]); results are identical
+//! whatever its size. The engine never prints and keeps no global state: phase changes, progress,
+//! operators applied and finished results go to an optional crossbeam channel ([`EventSink`]) the
+//! host drains from any thread, and a [`CancelHandle`] stops it at a step boundary.
+//!
+//! ## Edits and what they recompute
+//! | edit | message | recomputed |
+//! |---|---|---|
+//! | [`Session::set_beta`] | [`BetaChanged`] | the short-edge collapse only (partition and extraction kept) |
+//! | [`Session::set_alpha`] | [`AlphaChanged`] | no metric; every greedy operator re-keyed, the greedy resumes from its generators; meshing if the generators change |
+//! | [`Session::set_epsilon`] | [`EpsilonChanged`] | every metric; the greedy cold; meshing whole |
+//! | [`Session::move_vertices`] | [`MeshEdited`] | the metric of the dirty set D_M only (exactly equal to a whole recomputation); the greedy rebuilt warm from the previous generators (all operators re-costed once); meshing whole |
+//!
+//! Not incremental yet: re-costing only the operators near the changed metrics, and re-flooding
+//! only the affected partition regions (`notes/algorithm.md` §7).
 
 pub mod decomposition;
 pub mod events;

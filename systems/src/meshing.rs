@@ -7,9 +7,11 @@
 //! [`EngineEvent::PhaseFinished`] for [`Phase::Meshing`]. The previous result stays in
 //! [`MeshingState::meshing`] until the new one replaces it.
 //!
-//! The partition is recomputed over the whole surface (≈ N log N, tens of milliseconds at 200K
-//! facets); re-flooding only the regions of changed generators is the incremental path of a later
-//! edit (issue 6) and not built yet.
+//! After a β edit ([`BetaChanged`]) only the collapse re-runs, on the kept partition and extraction
+//! ([`MeshingState::collapses`] counts these). Otherwise — after every other edit too — the
+//! partition is recomputed over the whole surface (≈ N log N, tens of milliseconds at 200K facets);
+//! re-flooding only the regions of changed generators (`notes/algorithm.md` §7) is not built yet.
+//! [`EngineEvent::ResultReady`] follows every new result.
 
 use bevy_ecs::prelude::*;
 use rectmesh::components::{FacetGeometry, FacetId};

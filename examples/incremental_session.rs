@@ -1,0 +1,87 @@
+//! An incremental session on the built-in sphere: remesh, displace a small disc, remesh again, and
+//! compare with a fresh run on the edited mesh.
+//!
+//! The sphere is the icosphere of level n (20·n² facets; n = 50 gives 50 000), ε = 15°. The edit
+//! moves every vertex of a geodesic disc covering 1% of the sphere's area (the cap cos θ = 0.98
+//! around vertex 0) by 2% of the disc radius θ along its normal. Prints one JSON line: the facet
+//! count, the facets whose metric was recomputed, the operators the greedy re-costed after the
+//! edit, the final energies of the incremental and the fresh run, and their wall times.
+//!
+//! `cargo run --release -p rectmesh --example incremental_session [-- LEVEL]`
+
+use glam::DVec3;
+use rectmesh::components::VertexId;
+use rectmesh::shapes::{Shape, ShapeParams, generate};
+use rectmesh_systems::metric::MetricReport;
+use rectmesh_systems::{Params, Session};
+use std::time::Instant;
+
+fn main() {
+    let level: u32 = std::env::args()
+        .nth(1)
+        .and_then(|a| a.parse().ok())
+        .unwrap_or(50);
+    let mesh = generate(
+        Shape::Sphere,
+        &ShapeParams {
+            resolution: level,
+            jitter: 0.0,
+            seed: 1,
+        },
+    );
+    let mut params = Params::default();
+    params.metric.epsilon_deg = 15.0;
+
+    let start = Instant::now();
+    let mut session = Session::new(mesh, params).expect("a valid sphere");
+    session.run();
+    let seconds_first = start.elapsed().as_secs_f64();
+
+    let surface = &session.surface().mesh;
+    let centre = surface.positions[0].normalize();
+    let radius = 0.98f64.acos();
+    let moves: Vec<(VertexId, DVec3)> = surface
+        .positions
+        .iter()
+        .enumerate()
+        .filter(|(_, p)| p.normalize().dot(centre) >= 0.98)
+        .map(|(v, p)| (VertexId(v as u32), *p + p.normalize() * (0.02 * radius)))
+        .collect();
+
+    let start = Instant::now();
+    let edited = session.move_vertices(&moves).expect("valid moves");
+    session.run();
+    let seconds_incremental = start.elapsed().as_secs_f64();
+    let metric_recomputed = session.world().resource::<MetricReport>().recomputed;
+    let greedy = session.decomposition().greedy.as_ref().expect("converged");
+    let operators_recosted = greedy.recosted();
+    let result = session.result().expect("a result");
+    let energy_incremental = result.energy;
+    let polygons_incremental = result.mesh.polygons.len();
+    result.mesh.validate().expect("a valid polygon mesh");
+
+    let edited_mesh = session.surface().mesh.clone();
+    let facets = edited_mesh.facet_count();
+    let start = Instant::now();
+    let mut fresh = Session::new(edited_mesh, params).expect("a valid sphere");
+    fresh.run();
+    let seconds_from_scratch = start.elapsed().as_secs_f64();
+    let scratch = fresh.result().expect("a result");
+    let line = serde_json::json!({
+        "level": level,
+        "facets": facets,
+        "moved_vertices": moves.len(),
+        "edited_facets": edited,
+        "metric_recomputed": metric_recomputed,
+        "operators_recosted": operators_recosted,
+        "operators_recosted_from_scratch": fresh.decomposition().greedy.as_ref().map(|g| g.recosted()),
+        "energy_incremental": energy_incremental,
+        "energy_from_scratch": scratch.energy,
+        "polygons_incremental": polygons_incremental,
+        "polygons_from_scratch": scratch.mesh.polygons.len(),
+        "seconds_first_run": seconds_first,
+        "seconds_incremental": seconds_incremental,
+        "seconds_from_scratch": seconds_from_scratch,
+    });
+    println!("{line}");
+}
