@@ -4,7 +4,8 @@
 //! The sphere is the icosphere of level n (20·n² facets; n = 50 gives 50 000), ε = 15°. The edit
 //! moves every vertex of a geodesic disc covering 1% of the sphere's area (the cap cos θ = 0.98
 //! around vertex 0) by 2% of the disc radius θ along its normal. Prints one JSON line: the facet
-//! count, the facets whose metric was recomputed, the operators the greedy re-costed after the
+//! count, |D_M| (the conservative dirty set) and the facets whose metric was recomputed (those of
+//! D_M whose tolerance region holds an edited facet), the operators the greedy re-costed after the
 //! edit, the final energies of the incremental and the fresh run, and their wall times.
 //!
 //! `cargo run --release -p rectmesh --example incremental_session [-- LEVEL]`
@@ -52,7 +53,8 @@ fn main() {
     let edited = session.move_vertices(&moves).expect("valid moves");
     session.run();
     let seconds_incremental = start.elapsed().as_secs_f64();
-    let metric_recomputed = session.world().resource::<MetricReport>().recomputed;
+    let report = *session.world().resource::<MetricReport>();
+    let metric_recomputed = report.recomputed;
     let greedy = session.decomposition().greedy.as_ref().expect("converged");
     let operators_recosted = greedy.recosted();
     let result = session.result().expect("a result");
@@ -72,6 +74,7 @@ fn main() {
         "facets": facets,
         "moved_vertices": moves.len(),
         "edited_facets": edited,
+        "metric_dirty_set": report.dirty_set,
         "metric_recomputed": metric_recomputed,
         "operators_recosted": operators_recosted,
         "operators_recosted_from_scratch": fresh.decomposition().greedy.as_ref().map(|g| g.recosted()),

@@ -386,6 +386,7 @@ fn a_local_edit_recomputes_few_metrics_exactly() {
     let report = *session.world().resource::<MetricReport>();
     assert_eq!(report.incremental_runs, 1);
     assert!(report.recomputed > 0);
+    assert!(report.dirty_set >= report.recomputed, "D_M is a superset");
     assert!(
         report.recomputed * 10 < n,
         "{} of {n} facets recomputed",

@@ -72,3 +72,57 @@ pub fn metric_dirty_set(
     out.sort_unstable();
     out
 }
+
+/// The facets of `candidates` (typically [`metric_dirty_set`]) whose tolerance region B(f, ε)
+/// contains an edited facet under `old_normals` or under `new_normals`: the others keep their
+/// metric bit for bit. (If neither flood from f meets an edited facet, both floods make the same
+/// decision at every step — an unedited facet has the same normal in both, and an edited one
+/// accepted by either would be a member — so B is the same set, of unedited facets, whose corners
+/// did not move.) Uses the flood predicate of the metric itself, `n_k · n_f ≥ cos ε`.
+/// `edited[f]` marks the facets whose geometry changed; returns sorted ids.
+///
+/// # Panics
+/// If a slice's length differs from the topology's facet count.
+pub fn regions_meeting(
+    topology: &Topology,
+    old_normals: &[DVec3],
+    new_normals: &[DVec3],
+    edited: &[bool],
+    candidates: &[u32],
+    cos_epsilon: f64,
+) -> Vec<u32> {
+    let n = topology.facet_count();
+    assert!(old_normals.len() == n && new_normals.len() == n && edited.len() == n);
+    let mut stamp = vec![0u32; n];
+    let mut epoch = 0u32;
+    let mut stack = Vec::new();
+    let mut meets = |normals: &[DVec3], f: u32| {
+        epoch += 1;
+        let nf = normals[f as usize];
+        stamp[f as usize] = epoch;
+        stack.clear();
+        stack.push(f);
+        while let Some(g) = stack.pop() {
+            if edited[g as usize] {
+                return true;
+            }
+            for &k in &topology.neighbors[g as usize] {
+                if k != NO_FACET
+                    && stamp[k as usize] != epoch
+                    && normals[k as usize].dot(nf) >= cos_epsilon
+                {
+                    stamp[k as usize] = epoch;
+                    stack.push(k);
+                }
+            }
+        }
+        false
+    };
+    let mut out: Vec<u32> = candidates
+        .iter()
+        .copied()
+        .filter(|&f| meets(old_normals, f) || meets(new_normals, f))
+        .collect();
+    out.sort_unstable();
+    out
+}

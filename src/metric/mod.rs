@@ -30,7 +30,7 @@ mod tolerance_region;
 pub use compute::{
     MetricInput, MetricStats, compute_facet_metric, compute_metrics, compute_metrics_of,
 };
-pub use dirty::metric_dirty_set;
+pub use dirty::{metric_dirty_set, regions_meeting};
 pub use largest_rect::{OrientedRect, RectSearch, Segment2};
 
 use glam::{DVec2, DVec3};

@@ -8,6 +8,7 @@ use glam::DVec3;
 use rectmesh::components::{FacetGeometry, FacetId};
 use rectmesh::metric::{
     FacetMetric, MetricInput, MetricStats, compute_metrics, compute_metrics_of, metric_dirty_set,
+    regions_meeting,
 };
 use std::time::Instant;
 
@@ -30,6 +31,9 @@ pub struct MetricReport {
     /// Facets whose metric the last run computed (all of them for a whole run, |D_M| after an
     /// edit).
     pub recomputed: usize,
+    /// |D_M| of the last incremental run: the conservative superset of `notes/algorithm.md` §7,
+    /// which a region-membership check then narrows to [`MetricReport::recomputed`].
+    pub dirty_set: usize,
     /// The fixed-point scale of the exact normal sums in the last run: it depends on the largest
     /// facet area, and an edit that changes it makes every metric stale (its rounding changes).
     pub fixed_point_scale: f64,
@@ -111,6 +115,21 @@ pub fn metric_system(
                 epsilon,
             )
         });
+        // Of D_M, only the facets whose region (old or new) holds an edited facet can change.
+        let mut is_edited = vec![false; n];
+        for &(f, _) in &edited {
+            is_edited[f as usize] = true;
+        }
+        let candidates = dirty.len();
+        let cos_epsilon = params.metric.cos_epsilon();
+        let dirty = regions_meeting(
+            &surface.topology,
+            &old_normals,
+            &new_normals,
+            &is_edited,
+            &dirty,
+            cos_epsilon,
+        );
         sink.send(EngineEvent::PhaseStarted {
             phase: Phase::Metric,
             total: dirty.len(),
@@ -128,6 +147,7 @@ pub fn metric_system(
         report.runs += 1;
         report.incremental_runs += 1;
         report.recomputed = dirty.len();
+        report.dirty_set = candidates;
         changed.write(MetricsChanged {
             facets: Some(dirty),
         });
@@ -156,6 +176,7 @@ pub fn metric_system(
         runs: report.runs + 1,
         incremental_runs: report.incremental_runs,
         recomputed: n,
+        dirty_set: report.dirty_set,
         fixed_point_scale: input.fixed_point_scale,
     };
     changed.write(MetricsChanged { facets: None });
