@@ -7,8 +7,21 @@
 //! [`world`]); a host with several surfaces runs several Sessions.
 //!
 //! Parallel work runs inside systems on the engine's own rayon pool ([`EnginePool`]), which the host
-//! sizes; results are identical whatever its size. The engine never prints: progress and phase
-//! changes go to an optional crossbeam channel ([`EventSink`]).
+//! sizes (insert one before [`init_world`], or set [`Params::threads`]); results are identical
+//! whatever its size. The engine never prints and keeps no global state: phase changes, progress,
+//! operators applied and finished results go to an optional crossbeam channel ([`EventSink`]) the
+//! host drains from any thread, and a [`CancelHandle`] stops it at a step boundary.
+//!
+//! ## Edits and what they recompute
+//! | edit | message | recomputed |
+//! |---|---|---|
+//! | [`Session::set_beta`] | [`BetaChanged`] | the short-edge collapse only (partition and extraction kept) |
+//! | [`Session::set_alpha`] | [`AlphaChanged`] | no metric; every greedy operator re-keyed, the greedy resumes from its generators; meshing if the generators change |
+//! | [`Session::set_epsilon`] | [`EpsilonChanged`] | every metric; the greedy cold; meshing whole |
+//! | [`Session::move_vertices`] | [`MeshEdited`] | the metric of the dirty set D_M only (exactly equal to a whole recomputation); the greedy rebuilt warm from the previous generators (all operators re-costed once); meshing whole |
+//!
+//! Not incremental yet: re-costing only the operators near the changed metrics, and re-flooding
+//! only the affected partition regions (`notes/algorithm.md` §7).
 
 pub mod decomposition;
 pub mod events;
@@ -20,14 +33,14 @@ pub mod session;
 pub mod world;
 
 pub use decomposition::{DecompositionBudget, DecompositionState, Generator};
-pub use events::{EngineEvent, EventSink, Phase};
+pub use events::{CancelHandle, EngineEvent, EventSink, Phase};
 pub use meshing::{MeshingState, Region};
 pub use messages::{
-    ConformityChanged, CoverageChanged, GeneratorsChanged, MetricsChanged, RegionsChanged,
-    SurfaceChanged,
+    AlphaChanged, BetaChanged, ConformityChanged, CoverageChanged, EpsilonChanged,
+    GeneratorsChanged, MeshEdited, MetricsChanged, RegionsChanged, SurfaceChanged,
 };
 pub use params::{EnginePool, Params, Stage};
-pub use session::{Session, SessionError};
+pub use session::{Budget, SLICE, Session, SessionError, SessionResult, StepReport};
 pub use world::{Surface, load_surface};
 
 use bevy_ecs::message::{MessageRegistry, message_update_system};
@@ -54,6 +67,7 @@ pub fn init_world(world: &mut World, params: Params) {
     }
     world.insert_resource(params);
     world.init_resource::<EventSink>();
+    world.init_resource::<CancelHandle>();
     world.init_resource::<metric::MetricReport>();
     MessageRegistry::register_message::<SurfaceChanged>(world);
     MessageRegistry::register_message::<MetricsChanged>(world);
@@ -61,6 +75,10 @@ pub fn init_world(world: &mut World, params: Params) {
     MessageRegistry::register_message::<CoverageChanged>(world);
     MessageRegistry::register_message::<ConformityChanged>(world);
     MessageRegistry::register_message::<RegionsChanged>(world);
+    MessageRegistry::register_message::<EpsilonChanged>(world);
+    MessageRegistry::register_message::<AlphaChanged>(world);
+    MessageRegistry::register_message::<BetaChanged>(world);
+    MessageRegistry::register_message::<MeshEdited>(world);
     world.init_resource::<DecompositionBudget>();
     world.init_resource::<DecompositionState>();
     world.init_resource::<MeshingState>();

@@ -1,0 +1,436 @@
+//! Long-running sessions: parameter edits, events, cancellation, budgets and mesh edits.
+
+mod common;
+
+use glam::DVec3;
+use rectmesh::TriMesh;
+use rectmesh::components::{FacetGeometry, FacetId, VertexId};
+use rectmesh::decomposition::DecompositionInput;
+use rectmesh::metric::FacetMetric;
+use rectmesh::shapes::{Shape, ShapeParams, generate};
+use rectmesh_systems::metric::MetricReport;
+use rectmesh_systems::{Budget, EngineEvent, EventSink, Params, Phase, Session, SessionError};
+use std::time::Duration;
+
+fn sphere(level: u32) -> TriMesh {
+    generate(
+        Shape::Sphere,
+        &ShapeParams {
+            resolution: level,
+            jitter: 0.0,
+            seed: 1,
+        },
+    )
+}
+
+fn torus() -> TriMesh {
+    generate(
+        Shape::Torus,
+        &ShapeParams {
+            resolution: 16,
+            jitter: 0.2,
+            seed: 5,
+        },
+    )
+}
+
+fn metric_runs(session: &Session) -> usize {
+    session.world().resource::<MetricReport>().runs
+}
+
+fn recosted(session: &Session) -> usize {
+    session.decomposition().greedy.as_ref().unwrap().recosted()
+}
+
+/// The session's facet geometry, in id order.
+fn geometry(session: &mut Session) -> Vec<FacetGeometry> {
+    let world = session.world_mut();
+    let mut rows: Vec<(u32, FacetGeometry)> = world
+        .query::<(&FacetId, &FacetGeometry)>()
+        .iter(world)
+        .map(|(id, g)| (id.0, *g))
+        .collect();
+    rows.sort_by_key(|r| r.0);
+    rows.into_iter().map(|r| r.1).collect()
+}
+
+/// Asserts that no single operator lowers the session's energy any more.
+fn assert_locally_optimal(session: &mut Session) {
+    let geometry = geometry(session);
+    let metrics: Vec<FacetMetric> = session.metrics();
+    let cos_epsilon = session.params().metric.cos_epsilon();
+    let surface = session.surface();
+    let input = DecompositionInput::new(
+        &surface.mesh,
+        &geometry,
+        &metrics,
+        &surface.topology,
+        cos_epsilon,
+    );
+    let greedy = session.decomposition().greedy.as_ref().unwrap();
+    assert!(greedy.converged());
+    let tau = 1e-9 * greedy.energy().max(1.0);
+    if let Some((op, cost)) = greedy.best_operator_exhaustive(&input) {
+        assert!(cost >= -tau, "{op:?} still lowers E by {cost}");
+    }
+}
+
+#[test]
+fn set_beta_reruns_only_the_collapse() {
+    let mut session = Session::new(torus(), Params::default()).unwrap();
+    session.run();
+    let before = session.meshing().meshing.clone().unwrap();
+    let (runs, cost, log) = (
+        metric_runs(&session),
+        recosted(&session),
+        session.decomposition().greedy.as_ref().unwrap().log().len(),
+    );
+    assert_eq!(session.meshing().partitions, 1);
+
+    session.set_beta(1.5).unwrap();
+    assert!(!session.is_done(), "a β edit leaves work to do");
+    session.run();
+    let after = session.meshing().meshing.clone().unwrap();
+    assert_eq!(metric_runs(&session), runs, "no metric work");
+    assert_eq!(recosted(&session), cost, "no greedy work");
+    let greedy = session.decomposition().greedy.as_ref().unwrap();
+    assert_eq!(greedy.log().len(), log);
+    assert_eq!(session.meshing().partitions, 1, "no new partition");
+    assert_eq!(session.meshing().collapses, 1);
+    assert_eq!(after.partition, before.partition);
+    assert_eq!(after.extraction, before.extraction);
+    assert!(
+        after.mesh.polygons.len() < before.mesh.polygons.len()
+            || after.mesh.positions.len() < before.mesh.positions.len(),
+        "a larger β collapses more: {} {} -> {} {}",
+        before.mesh.polygons.len(),
+        before.mesh.positions.len(),
+        after.mesh.polygons.len(),
+        after.mesh.positions.len()
+    );
+    after.mesh.validate().unwrap();
+
+    // The same polygon mesh as a fresh run at that β.
+    let mut params = Params::default();
+    params.meshing.beta = 1.5;
+    let mut fresh = Session::new(torus(), params).unwrap();
+    fresh.run();
+    assert_eq!(fresh.meshing().meshing.as_ref().unwrap().mesh, after.mesh);
+
+    // Setting the same value again is free.
+    session.set_beta(1.5).unwrap();
+    assert!(session.is_done());
+}
+
+#[test]
+fn set_alpha_recosts_without_metric_work() {
+    let mut session = Session::new(torus(), Params::default()).unwrap();
+    session.run();
+    let (runs, cost) = (metric_runs(&session), recosted(&session));
+    session.set_alpha(4.0).unwrap();
+    session.run();
+    assert_eq!(metric_runs(&session), runs, "the metric is not recomputed");
+    assert!(recosted(&session) > cost, "the operators were re-keyed");
+    let greedy = session.decomposition().greedy.as_ref().unwrap();
+    assert_eq!(greedy.params().energy.alpha, 4.0);
+    assert_locally_optimal(&mut session);
+    session
+        .meshing()
+        .meshing
+        .as_ref()
+        .unwrap()
+        .mesh
+        .validate()
+        .unwrap();
+}
+
+#[test]
+fn set_epsilon_recomputes_like_a_fresh_session() {
+    let mut session = Session::new(sphere(8), Params::default()).unwrap();
+    session.run();
+    let runs = metric_runs(&session);
+    session.set_epsilon(25.0).unwrap();
+    session.run();
+    assert_eq!(metric_runs(&session), runs + 1);
+    let mut params = Params::default();
+    params.metric.epsilon_deg = 25.0;
+    let mut fresh = Session::new(sphere(8), params).unwrap();
+    fresh.run();
+    assert_eq!(session.metrics(), fresh.metrics());
+    let (a, b) = (
+        session.decomposition().greedy.as_ref().unwrap(),
+        fresh.decomposition().greedy.as_ref().unwrap(),
+    );
+    assert_eq!(a.generators(), b.generators(), "a cold rebuild");
+    assert_eq!(
+        session.meshing().meshing.as_ref().unwrap().mesh,
+        fresh.meshing().meshing.as_ref().unwrap().mesh
+    );
+}
+
+#[test]
+fn bad_parameters_are_typed_errors_and_change_nothing() {
+    let mut session = Session::new(sphere(4), Params::default()).unwrap();
+    session.run();
+    let params = *session.params();
+    assert!(matches!(
+        session.set_epsilon(90.0),
+        Err(SessionError::InvalidEpsilon(_))
+    ));
+    assert!(matches!(
+        session.set_alpha(f64::NAN),
+        Err(SessionError::InvalidParameter { name: "alpha", .. })
+    ));
+    assert!(matches!(
+        session.set_beta(-1.0),
+        Err(SessionError::InvalidParameter { name: "beta", .. })
+    ));
+    assert_eq!(*session.params(), params);
+    assert!(session.is_done());
+}
+
+/// The generators and the polygon mesh of a finished session.
+fn outcome(session: &Session) -> (Vec<u32>, rectmesh::polymesh::PolyMesh) {
+    let greedy = session.decomposition().greedy.as_ref().unwrap();
+    (greedy.generators(), session.result().unwrap().mesh.clone())
+}
+
+#[test]
+fn events_drain_from_another_thread() {
+    let (tx, rx) = crossbeam::channel::unbounded();
+    let listener = std::thread::spawn(move || rx.iter().collect::<Vec<EngineEvent>>());
+    let mut session = Session::new(torus(), Params::default()).unwrap();
+    session.world_mut().insert_resource(EventSink(Some(tx)));
+    assert!(session.run());
+    // Dropping the sink hangs the channel up, which ends the listener.
+    session.world_mut().insert_resource(EventSink(None));
+    let events = listener.join().unwrap();
+
+    let greedy = session.decomposition().greedy.as_ref().unwrap();
+    let applied: usize = events
+        .iter()
+        .filter_map(|e| match e {
+            EngineEvent::OperatorsApplied { applied, .. } => Some(*applied),
+            _ => None,
+        })
+        .sum();
+    assert_eq!(applied, greedy.log().len());
+    let last_energy = events.iter().rev().find_map(|e| match e {
+        EngineEvent::OperatorsApplied { energy, .. } => Some(*energy),
+        _ => None,
+    });
+    assert_eq!(last_energy, Some(greedy.energy()));
+    let phases: Vec<(Phase, bool)> = events
+        .iter()
+        .filter_map(|e| match e {
+            EngineEvent::PhaseStarted { phase, .. } => Some((*phase, true)),
+            EngineEvent::PhaseFinished { phase, .. } => Some((*phase, false)),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(
+        phases,
+        [
+            (Phase::Metric, true),
+            (Phase::Metric, false),
+            (Phase::Decomposition, true),
+            (Phase::Decomposition, false),
+            (Phase::Meshing, true),
+            (Phase::Meshing, false),
+        ]
+    );
+    assert_eq!(
+        events.last(),
+        Some(&EngineEvent::ResultReady {
+            polygons: session.result().unwrap().mesh.polygons.len()
+        })
+    );
+}
+
+#[test]
+fn budgets_report_and_do_not_change_the_result() {
+    let mut reference = Session::new(sphere(10), Params::default()).unwrap();
+    assert!(reference.run());
+    let expected = outcome(&reference);
+
+    let mut session = Session::new(sphere(10), Params::default()).unwrap();
+    assert!(session.result().is_none());
+    let first = session.step_with(Budget::Operators(5));
+    assert_eq!(first.applied, 5);
+    assert_eq!(first.phase, Phase::Decomposition);
+    assert!(!first.done && !first.cancelled);
+    let energy = first.energy.unwrap();
+    let second = session.step_with(Budget::Operators(7));
+    assert_eq!(second.applied, 7);
+    assert!(second.energy.unwrap() < energy, "each operator lowers E");
+    let mut applied = first.applied + second.applied;
+    let mut steps = 0;
+    loop {
+        let r = session.step_with(Budget::Time(Duration::ZERO));
+        applied += r.applied;
+        steps += 1;
+        assert!(steps < 10_000);
+        if r.done {
+            assert_eq!(r.phase, Phase::Meshing);
+            break;
+        }
+    }
+    assert!(
+        steps > 1,
+        "a zero time budget still makes progress, one slice a time"
+    );
+    assert_eq!(
+        applied,
+        session.decomposition().greedy.as_ref().unwrap().log().len()
+    );
+    assert_eq!(outcome(&session), expected);
+    let result = session.result().unwrap();
+    assert!(result.up_to_date);
+    assert_eq!(
+        result.energy,
+        session.decomposition().greedy.as_ref().unwrap().energy()
+    );
+}
+
+#[test]
+fn cancelling_leaves_a_session_that_reaches_the_same_result() {
+    let mut reference = Session::new(sphere(12), Params::default()).unwrap();
+    assert!(reference.run());
+    let expected = outcome(&reference);
+
+    // A request made before a run stops it at the first slice boundary.
+    let mut session = Session::new(sphere(12), Params::default()).unwrap();
+    let handle = session.cancel_handle();
+    session.step_with(Budget::Operators(3));
+    handle.cancel();
+    assert!(!session.run(), "cancelled");
+    assert!(!handle.is_cancelled(), "the request is consumed");
+    assert!(session.result().is_none());
+    assert!(session.run());
+    assert_eq!(outcome(&session), expected);
+
+    // A request from another thread, while the greedy runs in one long schedule run.
+    let (tx, rx) = crossbeam::channel::unbounded();
+    let mut session = Session::new(sphere(12), Params::default()).unwrap();
+    session.world_mut().insert_resource(EventSink(Some(tx)));
+    let handle = session.cancel_handle();
+    let canceller = std::thread::spawn(move || {
+        for e in rx {
+            // Sent before the greedy is built, which takes longer than this thread's reaction.
+            if matches!(
+                e,
+                EngineEvent::PhaseStarted {
+                    phase: Phase::Decomposition,
+                    ..
+                }
+            ) {
+                handle.cancel();
+                break;
+            }
+        }
+    });
+    let finished = session.run();
+    canceller.join().unwrap();
+    session.world_mut().insert_resource(EventSink(None));
+    let ops = session.decomposition().greedy.as_ref().unwrap().log().len();
+    assert!(
+        !finished,
+        "the request stops the run before convergence ({ops} operators)"
+    );
+    assert!(!session.decomposition().converged());
+    assert!(session.run());
+    assert_eq!(outcome(&session), expected);
+}
+
+/// Moves of a geodesic disc covering 1% of the unit sphere's area (cap cos θ = 0.98, around the
+/// first vertex), each vertex displaced by 2% of the disc radius θ along its normal.
+fn disc_moves(mesh: &TriMesh) -> Vec<(VertexId, DVec3)> {
+    let centre = mesh.positions[0].normalize();
+    let radius = 0.98f64.acos();
+    mesh.positions
+        .iter()
+        .enumerate()
+        .filter(|(_, p)| p.normalize().dot(centre) >= 0.98)
+        .map(|(v, p)| (VertexId(v as u32), *p + p.normalize() * (0.02 * radius)))
+        .collect()
+}
+
+#[test]
+fn a_local_edit_recomputes_few_metrics_exactly() {
+    let mut session = Session::new(sphere(12), Params::default()).unwrap();
+    assert!(session.run());
+    let n = session.surface().mesh.facet_count();
+    let before = session.result().unwrap().mesh.clone();
+    let moves = disc_moves(&session.surface().mesh);
+    assert!(moves.len() > 3);
+    let edited = session.move_vertices(&moves).unwrap();
+    assert!(edited > 0);
+    assert!(!session.is_done());
+    // The previous result stays readable until the new one is complete.
+    assert_eq!(session.result().unwrap().mesh, &before);
+    assert!(!session.result().unwrap().up_to_date);
+    assert!(session.run());
+
+    let edited_mesh = session.surface().mesh.clone();
+    let reference = common::Prepared::new(edited_mesh.clone(), 15.0, 1);
+    assert_eq!(
+        geometry(&mut session),
+        reference.geometry,
+        "geometry of a fresh load"
+    );
+    let metrics = session.metrics();
+    assert_eq!(metrics.len(), n);
+    for (f, (m, r)) in metrics.iter().zip(&reference.metrics).enumerate() {
+        assert_eq!(m, r, "facet {f}");
+    }
+    let report = *session.world().resource::<MetricReport>();
+    assert_eq!(report.incremental_runs, 1);
+    assert!(report.recomputed > 0);
+    assert!(report.dirty_set >= report.recomputed, "D_M is a superset");
+    assert!(
+        report.recomputed * 10 < n,
+        "{} of {n} facets recomputed",
+        report.recomputed
+    );
+    assert_eq!(session.decomposition().warm_starts, 1);
+    assert_locally_optimal(&mut session);
+
+    let result = session.result().unwrap();
+    assert!(result.up_to_date);
+    result.mesh.validate().unwrap();
+    let mut fresh = Session::new(edited_mesh, Params::default()).unwrap();
+    assert!(fresh.run());
+    let (e, e0) = (result.energy, fresh.result().unwrap().energy);
+    assert!(
+        (e - e0).abs() <= 0.05 * e0,
+        "energy after the edit {e} vs a fresh run {e0}"
+    );
+}
+
+#[test]
+fn bad_edits_are_typed_errors_and_change_nothing() {
+    let mut session = Session::new(sphere(4), Params::default()).unwrap();
+    assert!(session.run());
+    let mesh = session.surface().mesh.clone();
+    let count = mesh.vertex_count();
+    let ok = (VertexId(0), DVec3::new(0.0, 0.0, 1.1));
+    assert!(matches!(
+        session.move_vertices(&[ok, (VertexId(count as u32), DVec3::ZERO)]),
+        Err(SessionError::VertexOutOfRange { .. })
+    ));
+    assert!(matches!(
+        session.move_vertices(&[ok, (VertexId(1), DVec3::new(f64::NAN, 0.0, 0.0))]),
+        Err(SessionError::NonFinitePosition { vertex: 1 })
+    ));
+    assert_eq!(session.surface().mesh.positions, mesh.positions);
+    assert!(session.is_done());
+    assert_eq!(session.move_vertices(&[]).unwrap(), 0);
+    // Moving a vertex to where it is changes nothing.
+    assert_eq!(
+        session
+            .move_vertices(&[(VertexId(2), mesh.positions[2])])
+            .unwrap(),
+        0
+    );
+    assert!(session.is_done());
+}
