@@ -29,6 +29,8 @@ pub mod meshing;
 pub mod messages;
 pub mod metric;
 pub mod params;
+#[cfg(feature = "bevy_app")]
+pub mod plugin;
 pub mod session;
 pub mod world;
 
@@ -40,6 +42,8 @@ pub use messages::{
     GeneratorsChanged, MeshEdited, MetricsChanged, RegionsChanged, SurfaceChanged,
 };
 pub use params::{EnginePool, Params, Stage};
+#[cfg(feature = "bevy_app")]
+pub use plugin::RemeshPlugin;
 pub use session::{Budget, SLICE, Session, SessionError, SessionResult, StepReport};
 pub use world::{Surface, load_surface};
 
