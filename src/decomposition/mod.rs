@@ -8,6 +8,7 @@
 pub mod candidates;
 pub mod energy;
 pub mod greedy;
+pub mod orphans;
 
 pub use candidates::{Candidate, Candidates, DecompositionInput};
 pub use energy::{EnergyParams, Isolation};

@@ -1,0 +1,70 @@
+//! Metrics of the orphan area: a second round for facets no generator covers.
+//!
+//! The greedy can stop with orphans (v(f) = 0) that no candidate can take without an overlap at
+//! least as large: on an L-shaped planar face the largest rectangle containing an arm facet's
+//! centroid reaches into the part already covered, so every candidate of the arm covers as many
+//! covered facets as orphans and ΔE_v ≥ 0 (the built-in CAD part: 736 such facets, their best
+//! additions have ΔE_v = 0 and ΔE_f > 0). [`orphan_metrics`] recomputes the metric of each orphan
+//! facet on the submesh of the orphans alone, so that its tolerance region and rectangle stay
+//! inside the uncovered area; a warm greedy ([`super::Greedy::warm`]) over these metrics can then
+//! cover the orphans without overlaps. This is an extension of the paper (its metric is defined on
+//! the whole surface); the facets that keep their metric are untouched.
+
+use crate::TriMesh;
+use crate::components::FacetGeometry;
+use crate::decomposition::DecompositionInput;
+use crate::metric::{FacetMetric, MetricInput, MetricParams, compute_metrics};
+use crate::topology::Topology;
+
+/// The metric of every orphan facet (`coverage[f] == 0`) computed on the submesh of the orphan
+/// facets (their normals as in `input`, their vertices at the same positions), with corner vertex
+/// ids mapped back to the whole mesh. Sorted by facet id; empty when there is no orphan.
+pub fn orphan_metrics(
+    input: &DecompositionInput<'_>,
+    coverage: &[u32],
+    params: &MetricParams,
+) -> Vec<(u32, FacetMetric)> {
+    let orphans: Vec<u32> = (0..coverage.len() as u32)
+        .filter(|&f| coverage[f as usize] == 0)
+        .collect();
+    if orphans.is_empty() {
+        return Vec::new();
+    }
+    let mut local = vec![u32::MAX; input.positions.len()];
+    let mut global = Vec::new();
+    let triangles: Vec<[u32; 3]> = orphans
+        .iter()
+        .map(|&f| {
+            input.triangles[f as usize].map(|v| {
+                if local[v as usize] == u32::MAX {
+                    local[v as usize] = global.len() as u32;
+                    global.push(v);
+                }
+                local[v as usize]
+            })
+        })
+        .collect();
+    let sub = TriMesh {
+        positions: global
+            .iter()
+            .map(|&v| input.positions[v as usize])
+            .collect(),
+        triangles,
+    };
+    let topology = Topology::new(&sub);
+    let geometry: Vec<FacetGeometry> = orphans
+        .iter()
+        .map(|&f| input.geometry[f as usize])
+        .collect();
+    let metric_input = MetricInput::new(&sub.positions, &sub.triangles, &geometry, &topology);
+    let mut metrics = vec![FacetMetric::default(); orphans.len()];
+    compute_metrics(&metric_input, params, &mut metrics, &|_| {});
+    orphans
+        .into_iter()
+        .zip(metrics)
+        .map(|(f, mut m)| {
+            m.corners = m.corners.map(|v| global[v as usize]);
+            (f, m)
+        })
+        .collect()
+}

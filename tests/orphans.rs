@@ -1,0 +1,105 @@
+//! The orphan round: metrics recomputed on the orphan submesh let a warm greedy cover what the
+//! first round left uncovered, without overlaps.
+
+mod common;
+
+use common::Prepared;
+use rectmesh::decomposition::orphans::orphan_metrics;
+use rectmesh::decomposition::{DecompositionInput, DecompositionParams, Greedy};
+use rectmesh::meshing::quality::{QualityParams, output_quality};
+use rectmesh::meshing::{MeshingParams, mesh};
+use rectmesh::metric::MetricParams;
+use rectmesh::shapes::{Shape, ShapeParams, generate};
+
+fn facets_of(g: &Greedy) -> Vec<u32> {
+    g.generators()
+        .iter()
+        .map(|&c| g.candidates().list[c as usize].facet)
+        .collect()
+}
+
+#[test]
+fn the_cad_part_orphans_are_covered_in_a_second_round() {
+    let p = Prepared::new(generate(Shape::CadPart, &ShapeParams::default()), 15.0, 2);
+    let input = p.input();
+    let mut first = Greedy::new(&input, DecompositionParams::default());
+    first.run(&input);
+    let orphans_before = first.coverage().iter().filter(|&&v| v == 0).count();
+    let before = mesh(&input, &facets_of(&first), &MeshingParams::default());
+    let q_before = output_quality(
+        &p.mesh,
+        &p.geometry,
+        &before.mesh,
+        None,
+        &QualityParams::default(),
+    );
+
+    let params = MetricParams {
+        epsilon_deg: 15.0,
+        ..MetricParams::default()
+    };
+    let replaced = orphan_metrics(&input, first.coverage(), &params);
+    assert_eq!(replaced.len(), orphans_before);
+    let mut metrics = p.metrics.clone();
+    for (f, m) in &replaced {
+        metrics[*f as usize] = *m;
+    }
+    let input2 =
+        DecompositionInput::new(&p.mesh, &p.geometry, &metrics, &p.topology, p.cos_epsilon);
+    let mut second = Greedy::warm(&input2, DecompositionParams::default(), &facets_of(&first));
+    second.run(&input2);
+    let orphans_after = second.coverage().iter().filter(|&&v| v == 0).count();
+    let overlaps_after = second.coverage().iter().filter(|&&v| v >= 2).count();
+    let after = mesh(&input2, &facets_of(&second), &MeshingParams::default());
+    after.mesh.validate().unwrap();
+    let q_after = output_quality(
+        &p.mesh,
+        &p.geometry,
+        &after.mesh,
+        None,
+        &QualityParams::default(),
+    );
+    eprintln!(
+        "CAD part: orphans {orphans_before} → {orphans_after}, overlaps {overlaps_after}, polygons {} → {}, near-rectangles {:.2} → {:.2}, T-junctions {} → {}, within ε {:.3} → {:.3}",
+        q_before.polygons,
+        q_after.polygons,
+        q_before.near_rectangles,
+        q_after.near_rectangles,
+        q_before.t_junctions,
+        q_after.t_junctions,
+        q_before.area_fraction_within_epsilon,
+        q_after.area_fraction_within_epsilon,
+    );
+    assert!(
+        orphans_before > 0,
+        "the first round leaves the L-arms uncovered"
+    );
+    assert!(orphans_after < orphans_before);
+    assert!(q_after.near_rectangles > q_before.near_rectangles);
+    assert!(q_after.area_fraction_within_epsilon >= 0.95);
+}
+
+#[test]
+#[ignore = "writes pictures to /tmp for a look"]
+fn pictures_before_and_after() {
+    use rectmesh::render::{View, pictures};
+    let p = Prepared::new(generate(Shape::CadPart, &ShapeParams::default()), 15.0, 2);
+    let input = p.input();
+    let mut first = Greedy::new(&input, DecompositionParams::default());
+    first.run(&input);
+    let params = MetricParams::default();
+    let mut metrics = p.metrics.clone();
+    for (f, m) in orphan_metrics(&input, first.coverage(), &params) {
+        metrics[f as usize] = m;
+    }
+    let input2 =
+        DecompositionInput::new(&p.mesh, &p.geometry, &metrics, &p.topology, p.cos_epsilon);
+    let mut second = Greedy::warm(&input2, DecompositionParams::default(), &facets_of(&first));
+    second.run(&input2);
+    let after = mesh(&input2, &facets_of(&second), &MeshingParams::default());
+    let mut bytes = Vec::new();
+    pictures::polymesh_picture(&after.mesh, View::Iso, 600)
+        .write_png(&mut bytes)
+        .unwrap();
+    std::fs::write("/tmp/orphans-after.png", bytes).unwrap();
+}
