@@ -103,3 +103,69 @@ fn pictures_before_and_after() {
         .unwrap();
     std::fs::write("/tmp/orphans-after.png", bytes).unwrap();
 }
+
+/// Before/after figures of the orphan round on shared meshes (lazy greedy, for speed).
+#[test]
+#[ignore = "measurement for decision 0005; prints figures"]
+fn orphan_round_on_shared_meshes() {
+    use rectmesh::decomposition::Recosting;
+    for name in [
+        "bunny.off",
+        "fandisk.off",
+        "rocker-arm.obj",
+        "torus.stl",
+        "mushroom.off",
+    ] {
+        let Some(path) = common::mesh_path(name) else {
+            continue;
+        };
+        let p = Prepared::new(rectmesh::io::load(&path).unwrap().mesh, 15.0, 2);
+        let input = p.input();
+        let dp = DecompositionParams {
+            recosting: Recosting::Lazy,
+            ..DecompositionParams::default()
+        };
+        let mut first = Greedy::new(&input, dp);
+        first.run(&input);
+        let before = mesh(&input, &facets_of(&first), &MeshingParams::default());
+        let qb = output_quality(
+            &p.mesh,
+            &p.geometry,
+            &before.mesh,
+            None,
+            &QualityParams::default(),
+        );
+        let mut metrics = p.metrics.clone();
+        let replaced = orphan_metrics(&input, first.coverage(), &MetricParams::default());
+        for (f, m) in &replaced {
+            metrics[*f as usize] = *m;
+        }
+        let input2 =
+            DecompositionInput::new(&p.mesh, &p.geometry, &metrics, &p.topology, p.cos_epsilon);
+        let mut second = Greedy::warm(&input2, dp, &facets_of(&first));
+        second.run(&input2);
+        let after = mesh(&input2, &facets_of(&second), &MeshingParams::default());
+        after.mesh.validate().unwrap();
+        let qa = output_quality(
+            &p.mesh,
+            &p.geometry,
+            &after.mesh,
+            None,
+            &QualityParams::default(),
+        );
+        let orphans = |g: &Greedy| g.coverage().iter().filter(|&&v| v == 0).count();
+        eprintln!(
+            "{name}: orphans {} → {}, polygons {} → {}, near-rect {:.2} → {:.2}, T-junctions {} → {}, within ε {:.3} → {:.3}",
+            orphans(&first),
+            orphans(&second),
+            qb.polygons,
+            qa.polygons,
+            qb.near_rectangles,
+            qa.near_rectangles,
+            qb.t_junctions,
+            qa.t_junctions,
+            qb.area_fraction_within_epsilon,
+            qa.area_fraction_within_epsilon
+        );
+    }
+}
