@@ -38,8 +38,12 @@ fn the_cad_part_orphans_are_covered_in_a_second_round() {
         epsilon_deg: 15.0,
         ..MetricParams::default()
     };
-    let replaced = orphan_metrics(&input, first.coverage(), &params);
-    assert_eq!(replaced.len(), orphans_before);
+    let replaced = orphan_metrics(&input, first.coverage(), &params, Some(1.0));
+    assert_eq!(
+        replaced.len(),
+        orphans_before,
+        "the CAD part's orphans are planar faces"
+    );
     let mut metrics = p.metrics.clone();
     for (f, m) in &replaced {
         metrics[*f as usize] = *m;
@@ -89,7 +93,7 @@ fn pictures_before_and_after() {
     first.run(&input);
     let params = MetricParams::default();
     let mut metrics = p.metrics.clone();
-    for (f, m) in orphan_metrics(&input, first.coverage(), &params) {
+    for (f, m) in orphan_metrics(&input, first.coverage(), &params, Some(1.0)) {
         metrics[f as usize] = m;
     }
     let input2 =
@@ -109,13 +113,16 @@ fn pictures_before_and_after() {
 #[ignore = "measurement for decision 0005; prints figures"]
 fn orphan_round_on_shared_meshes() {
     use rectmesh::decomposition::Recosting;
-    for name in [
+    for (name, planar) in [
         "bunny.off",
         "fandisk.off",
         "rocker-arm.obj",
         "torus.stl",
         "mushroom.off",
-    ] {
+    ]
+    .into_iter()
+    .flat_map(|n| [(n, None), (n, Some(1.0))])
+    {
         let Some(path) = common::mesh_path(name) else {
             continue;
         };
@@ -136,7 +143,7 @@ fn orphan_round_on_shared_meshes() {
             &QualityParams::default(),
         );
         let mut metrics = p.metrics.clone();
-        let replaced = orphan_metrics(&input, first.coverage(), &MetricParams::default());
+        let replaced = orphan_metrics(&input, first.coverage(), &MetricParams::default(), planar);
         for (f, m) in &replaced {
             metrics[*f as usize] = *m;
         }
@@ -155,7 +162,7 @@ fn orphan_round_on_shared_meshes() {
         );
         let orphans = |g: &Greedy| g.coverage().iter().filter(|&&v| v == 0).count();
         eprintln!(
-            "{name}: orphans {} → {}, polygons {} → {}, near-rect {:.2} → {:.2}, T-junctions {} → {}, within ε {:.3} → {:.3}",
+            "{name} (planar {planar:?}): orphans {} → {}, polygons {} → {}, near-rect {:.2} → {:.2}, T-junctions {} → {}, within ε {:.3} → {:.3}",
             orphans(&first),
             orphans(&second),
             qb.polygons,

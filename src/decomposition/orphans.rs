@@ -19,14 +19,23 @@ use crate::topology::Topology;
 /// The metric of every orphan facet (`coverage[f] == 0`) computed on the submesh of the orphan
 /// facets (their normals as in `input`, their vertices at the same positions), with corner vertex
 /// ids mapped back to the whole mesh. Sorted by facet id; empty when there is no orphan.
+///
+/// With `planar_within_deg = Some(t)`, only the orphans of planar patches are recomputed:
+/// edge-connected orphan facets within t degrees of their patch's first normal, at least
+/// [`MIN_PATCH`] of them. Those are the planar faces of CAD parts, where the round pays, and not
+/// the curved bands between covered patches, where it does not (decision 0005).
 pub fn orphan_metrics(
     input: &DecompositionInput<'_>,
     coverage: &[u32],
     params: &MetricParams,
+    planar_within_deg: Option<f64>,
 ) -> Vec<(u32, FacetMetric)> {
-    let orphans: Vec<u32> = (0..coverage.len() as u32)
+    let mut orphans: Vec<u32> = (0..coverage.len() as u32)
         .filter(|&f| coverage[f as usize] == 0)
         .collect();
+    if let Some(t) = planar_within_deg {
+        orphans = planar_components(input, coverage, t.to_radians().cos());
+    }
     if orphans.is_empty() {
         return Vec::new();
     }
@@ -68,3 +77,44 @@ pub fn orphan_metrics(
         })
         .collect()
 }
+
+/// The orphan facets of the planar orphan patches: edge-connected sets of orphan facets whose
+/// normals lie within the angle of cosine `cos_t` of the patch's first (smallest) facet, grown
+/// greedily in id order; patches of fewer than [`MIN_PATCH`] facets are left out. Sorted.
+fn planar_components(input: &DecompositionInput<'_>, coverage: &[u32], cos_t: f64) -> Vec<u32> {
+    let n = coverage.len();
+    let mut seen = vec![false; n];
+    let mut keep = Vec::new();
+    let mut patch = Vec::new();
+    for seed in 0..n {
+        if coverage[seed] != 0 || seen[seed] {
+            continue;
+        }
+        let n0 = input.geometry[seed].normal;
+        patch.clear();
+        seen[seed] = true;
+        let mut stack = vec![seed as u32];
+        while let Some(h) = stack.pop() {
+            patch.push(h);
+            for &k in &input.topology.neighbors[h as usize] {
+                if k != crate::topology::NO_FACET
+                    && coverage[k as usize] == 0
+                    && !seen[k as usize]
+                    && input.geometry[k as usize].normal.dot(n0) >= cos_t
+                {
+                    seen[k as usize] = true;
+                    stack.push(k);
+                }
+            }
+        }
+        if patch.len() >= MIN_PATCH {
+            keep.extend_from_slice(&patch);
+        }
+    }
+    keep.sort_unstable();
+    keep
+}
+
+/// Planar orphan patches smaller than this keep their own metric: a handful of facets makes a
+/// polygon of its own either way.
+pub const MIN_PATCH: usize = 16;
