@@ -58,3 +58,27 @@ pub fn spawn(events: Receiver<EngineEvent>, quiet: bool) -> JoinHandle<()> {
         }
     })
 }
+
+/// A spinner on standard error for a step of unknown length (writing the EXR maps and the
+/// pictures); none when standard error is not a terminal or `--quiet` is given. Finish it with
+/// [`done`].
+pub fn spinner(message: &'static str, quiet: bool) -> Option<ProgressBar> {
+    if quiet || !std::io::stderr().is_terminal() {
+        return None;
+    }
+    let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr());
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_spinner()),
+    );
+    bar.set_message(message);
+    bar.enable_steady_tick(Duration::from_millis(120));
+    Some(bar)
+}
+
+/// Clears a spinner made by [`spinner`].
+pub fn done(bar: Option<ProgressBar>) {
+    if let Some(bar) = bar {
+        bar.finish_and_clear();
+    }
+}

@@ -554,10 +554,16 @@ pub fn remesh(args: &RemeshArgs, quiet: bool) -> Result<(), CliError> {
     }
     if let Some(visuals) = &outcome.visuals {
         if let Some(path) = &args.exr {
-            crate::visuals::write_exr(visuals, path, args.image_size, &[&args.input])?;
+            let bar = crate::progress::spinner("writing the EXR maps", quiet);
+            let written = crate::visuals::write_exr(visuals, path, args.image_size, &[&args.input]);
+            crate::progress::done(bar);
+            written?;
         }
         if let Some(dir) = &args.png_dir {
-            crate::visuals::write_pngs(visuals, dir, &[&args.input])?;
+            let bar = crate::progress::spinner("drawing the pictures and plots", quiet);
+            let written = crate::visuals::write_pngs(visuals, dir, &[&args.input]);
+            crate::progress::done(bar);
+            written?;
         }
     }
     let json = serde_json::to_string_pretty(&outcome.report).expect("the report serialises");
@@ -675,8 +681,11 @@ pub fn default_job(quiet: bool) -> Result<(), CliError> {
     let exr_path = dir.join("maps.exr");
     let mut pictures = Vec::new();
     if let Some(visuals) = &outcome.visuals {
-        crate::visuals::write_exr(visuals, &exr_path, 1024, &[])?;
-        pictures = crate::visuals::write_pngs(visuals, &dir, &[])?;
+        let bar = crate::progress::spinner("writing the EXR maps, pictures and plots", quiet);
+        let written = crate::visuals::write_exr(visuals, &exr_path, 1024, &[])
+            .and_then(|()| crate::visuals::write_pngs(visuals, &dir, &[]));
+        crate::progress::done(bar);
+        pictures = written?;
     }
     if !quiet {
         println!("{}", summary(&outcome.report));
