@@ -111,7 +111,7 @@ fn a_converged_box_round_trips_through_exr() {
     };
     let maps = coverage_maps(&inputs, &View::ALL, 160);
     let mut bytes = Vec::new();
-    write_exr(&maps, &mut bytes).unwrap();
+    write_exr(maps, &mut bytes).unwrap();
     // The headers store the plain channel names (the part name is a separate `name` attribute), and
     // the reader returns them as stored, without a `front.` prefix.
     let holds = |needle: &[u8]| bytes.windows(needle.len()).any(|w| w == needle);
@@ -196,7 +196,7 @@ fn stages_not_reached_are_missing_everywhere() {
     let inputs = MapInputs::geometry(&p.mesh.positions, &p.mesh.triangles, &normals);
     let maps = coverage_maps(&inputs, &[View::Front, View::Iso], 64);
     let mut bytes = Vec::new();
-    write_exr(&maps, &mut bytes).unwrap();
+    write_exr(maps, &mut bytes).unwrap();
     let parts = read_parts(bytes);
     assert_eq!(parts.len(), 2);
     for part in parts.values() {
@@ -261,7 +261,7 @@ fn partition_channels_follow_the_regions() {
     };
     let maps = coverage_maps(&inputs, &View::AXES, 96);
     let mut bytes = Vec::new();
-    write_exr(&maps, &mut bytes).unwrap();
+    write_exr(maps, &mut bytes).unwrap();
     let parts = read_parts(bytes);
     let mut seen = BTreeSet::new();
     for view in View::AXES {

@@ -12,7 +12,10 @@ use std::io::Cursor;
 /// Writes `maps` to `out` as one EXR part per view. The display window is the largest view raster;
 /// each part's data window is its own raster at the origin. Nothing is written for an empty `maps`
 /// (an EXR file needs at least one part) — an `InvalidInput` error is returned instead.
-pub fn write_exr(maps: &[ViewMaps], out: &mut dyn std::io::Write) -> std::io::Result<()> {
+///
+/// The maps are consumed: their channel buffers move into the EXR image without a copy, so the
+/// peak memory is one set of maps plus the compressed file.
+pub fn write_exr(maps: Vec<ViewMaps>, out: &mut dyn std::io::Write) -> std::io::Result<()> {
     if maps.is_empty() {
         return Err(std::io::Error::new(
             std::io::ErrorKind::InvalidInput,
@@ -24,15 +27,15 @@ pub fn write_exr(maps: &[ViewMaps], out: &mut dyn std::io::Write) -> std::io::Re
         maps.iter().map(|m| m.height).max().unwrap_or(1).max(1),
     );
     let layers: Vec<Layer<AnyChannels<FlatSamples>>> = maps
-        .iter()
+        .into_iter()
         .map(|m| {
             let channels = m
                 .channels
-                .iter()
+                .into_iter()
                 .map(|c| {
-                    let samples = match &c.data {
-                        ChannelData::U32(v) => FlatSamples::U32(v.clone()),
-                        ChannelData::F32(v) => FlatSamples::F32(v.clone()),
+                    let samples = match c.data {
+                        ChannelData::U32(v) => FlatSamples::U32(v),
+                        ChannelData::F32(v) => FlatSamples::F32(v),
                     };
                     AnyChannel::new(c.name, samples)
                 })

@@ -61,7 +61,7 @@ pub fn write_exr(
         size,
     );
     write_file(path, inputs, |w| {
-        rectmesh::render::exr_maps::write_exr(&maps, w)
+        rectmesh::render::exr_maps::write_exr(maps, w)
     })
 }
 

@@ -105,7 +105,7 @@ fn main() {
     }
     let t = Instant::now();
     let mut bytes = Vec::new();
-    if let Err(e) = write_exr(&maps, &mut bytes) {
+    if let Err(e) = write_exr(maps, &mut bytes) {
         eprintln!("{e}");
         std::process::exit(1);
     }
