@@ -429,11 +429,7 @@ fn set_alpha_and_warm_start_keep_the_invariants() {
     assert_exact_and_locally_optimal(&g, &input);
 
     // A warm start from the generator facets reproduces the state's energies, then converges.
-    let facets: Vec<u32> = g
-        .generators()
-        .iter()
-        .map(|&c| g.candidates().list[c as usize].facet)
-        .collect();
+    let facets: Vec<u32> = g.generator_facets();
     let mut warm = Greedy::warm(&input, params(3.0), &facets);
     assert_eq!(warm.generators(), g.generators());
     assert_eq!(warm.coverage_energy(), g.coverage_energy());
@@ -447,11 +443,7 @@ fn set_alpha_and_warm_start_keep_the_invariants() {
     // From another state (the α = 0.5 optimum seeding α = 3), the warm run still ends optimal.
     let mut cold = Greedy::new(&input, params(0.5));
     cold.run(&input);
-    let facets: Vec<u32> = cold
-        .generators()
-        .iter()
-        .map(|&c| cold.candidates().list[c as usize].facet)
-        .collect();
+    let facets: Vec<u32> = cold.generator_facets();
     let mut warm = Greedy::warm(&input, params(3.0), &facets);
     warm.run(&input);
     assert_exact_and_locally_optimal(&warm, &input);

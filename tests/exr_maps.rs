@@ -84,11 +84,7 @@ fn a_converged_box_round_trips_through_exr() {
     let input = p.input();
     let mut greedy = Greedy::new(&input, DecompositionParams::default());
     greedy.run(&input);
-    let generators: Vec<u32> = greedy
-        .generators()
-        .iter()
-        .map(|&c| greedy.candidates().list[c as usize].facet)
-        .collect();
+    let generators: Vec<u32> = greedy.generator_facets();
     assert_eq!(generators.len(), 6);
     let assigned = nearest_covering_generator(&input, &generators);
     assert!(assigned.iter().all(|g| generators.contains(g)));
@@ -232,11 +228,7 @@ fn partition_channels_follow_the_regions() {
     let input = p.input();
     let mut greedy = Greedy::new(&input, DecompositionParams::default());
     greedy.run(&input);
-    let generators: Vec<u32> = greedy
-        .generators()
-        .iter()
-        .map(|&c| greedy.candidates().list[c as usize].facet)
-        .collect();
+    let generators: Vec<u32> = greedy.generator_facets();
     let meshing = rectmesh::meshing::mesh(
         &input,
         &generators,

@@ -30,11 +30,7 @@ fn remesh(mesh_in: TriMesh, epsilon_deg: f64) -> (Prepared, Meshing) {
         let input = p.input();
         let mut g = Greedy::new(&input, DecompositionParams::default());
         g.run(&input);
-        let generators: Vec<u32> = g
-            .generators()
-            .iter()
-            .map(|&c| g.candidates().list[c as usize].facet)
-            .collect();
+        let generators: Vec<u32> = g.generator_facets();
         mesh(&input, &generators, &MeshingParams::default())
     };
     (p, meshing)
@@ -193,11 +189,7 @@ fn remesh_budget(mesh_in: TriMesh, epsilon_deg: f64, budget: usize) -> (Prepared
         };
         let mut g = Greedy::new(&input, params);
         g.step(&input, budget);
-        let generators: Vec<u32> = g
-            .generators()
-            .iter()
-            .map(|&c| g.candidates().list[c as usize].facet)
-            .collect();
+        let generators: Vec<u32> = g.generator_facets();
         (
             mesh(&input, &generators, &MeshingParams::default()),
             g.converged(),

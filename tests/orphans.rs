@@ -11,13 +11,6 @@ use rectmesh::meshing::{MeshingParams, mesh};
 use rectmesh::metric::MetricParams;
 use rectmesh::shapes::{Shape, ShapeParams, generate};
 
-fn facets_of(g: &Greedy) -> Vec<u32> {
-    g.generators()
-        .iter()
-        .map(|&c| g.candidates().list[c as usize].facet)
-        .collect()
-}
-
 #[test]
 fn the_cad_part_orphans_are_covered_in_a_second_round() {
     let p = Prepared::new(generate(Shape::CadPart, &ShapeParams::default()), 15.0, 2);
@@ -25,7 +18,7 @@ fn the_cad_part_orphans_are_covered_in_a_second_round() {
     let mut first = Greedy::new(&input, DecompositionParams::default());
     first.run(&input);
     let orphans_before = first.coverage().iter().filter(|&&v| v == 0).count();
-    let before = mesh(&input, &facets_of(&first), &MeshingParams::default());
+    let before = mesh(&input, &first.generator_facets(), &MeshingParams::default());
     let q_before = output_quality(
         &p.mesh,
         &p.geometry,
@@ -50,11 +43,19 @@ fn the_cad_part_orphans_are_covered_in_a_second_round() {
     }
     let input2 =
         DecompositionInput::new(&p.mesh, &p.geometry, &metrics, &p.topology, p.cos_epsilon);
-    let mut second = Greedy::warm(&input2, DecompositionParams::default(), &facets_of(&first));
+    let mut second = Greedy::warm(
+        &input2,
+        DecompositionParams::default(),
+        &first.generator_facets(),
+    );
     second.run(&input2);
     let orphans_after = second.coverage().iter().filter(|&&v| v == 0).count();
     let overlaps_after = second.coverage().iter().filter(|&&v| v >= 2).count();
-    let after = mesh(&input2, &facets_of(&second), &MeshingParams::default());
+    let after = mesh(
+        &input2,
+        &second.generator_facets(),
+        &MeshingParams::default(),
+    );
     after.mesh.validate().unwrap();
     let q_after = output_quality(
         &p.mesh,
@@ -98,9 +99,17 @@ fn pictures_before_and_after() {
     }
     let input2 =
         DecompositionInput::new(&p.mesh, &p.geometry, &metrics, &p.topology, p.cos_epsilon);
-    let mut second = Greedy::warm(&input2, DecompositionParams::default(), &facets_of(&first));
+    let mut second = Greedy::warm(
+        &input2,
+        DecompositionParams::default(),
+        &first.generator_facets(),
+    );
     second.run(&input2);
-    let after = mesh(&input2, &facets_of(&second), &MeshingParams::default());
+    let after = mesh(
+        &input2,
+        &second.generator_facets(),
+        &MeshingParams::default(),
+    );
     let mut bytes = Vec::new();
     pictures::polymesh_picture(&after.mesh, View::Iso, 600)
         .write_png(&mut bytes)
@@ -134,7 +143,7 @@ fn orphan_round_on_shared_meshes() {
         };
         let mut first = Greedy::new(&input, dp);
         first.run(&input);
-        let before = mesh(&input, &facets_of(&first), &MeshingParams::default());
+        let before = mesh(&input, &first.generator_facets(), &MeshingParams::default());
         let qb = output_quality(
             &p.mesh,
             &p.geometry,
@@ -149,9 +158,13 @@ fn orphan_round_on_shared_meshes() {
         }
         let input2 =
             DecompositionInput::new(&p.mesh, &p.geometry, &metrics, &p.topology, p.cos_epsilon);
-        let mut second = Greedy::warm(&input2, dp, &facets_of(&first));
+        let mut second = Greedy::warm(&input2, dp, &first.generator_facets());
         second.run(&input2);
-        let after = mesh(&input2, &facets_of(&second), &MeshingParams::default());
+        let after = mesh(
+            &input2,
+            &second.generator_facets(),
+            &MeshingParams::default(),
+        );
         after.mesh.validate().unwrap();
         let qa = output_quality(
             &p.mesh,

@@ -53,11 +53,7 @@ fn every_stage_picture_of_the_cad_part_is_a_real_picture() {
     let input = p.input();
     let mut greedy = Greedy::new(&input, DecompositionParams::default());
     greedy.run(&input);
-    let generators: Vec<u32> = greedy
-        .generators()
-        .iter()
-        .map(|&c| greedy.candidates().list[c as usize].facet)
-        .collect();
+    let generators: Vec<u32> = greedy.generator_facets();
     let meshing = mesh(&input, &generators, &MeshingParams::default());
     let view = View::Iso;
 

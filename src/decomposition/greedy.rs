@@ -446,6 +446,15 @@ impl Greedy {
             .collect()
     }
 
+    /// The generator facet of each placed generator, in the order of [`Greedy::generators`]: what
+    /// the partition, the pictures and [`Greedy::warm`] take.
+    pub fn generator_facets(&self) -> Vec<u32> {
+        self.generators()
+            .iter()
+            .map(|&c| self.candidates.list[c as usize].facet)
+            .collect()
+    }
+
     /// v(f) per facet.
     pub fn coverage(&self) -> &[u32] {
         &self.coverage

@@ -66,6 +66,26 @@ impl Picture {
         }
     }
 
+    /// The triangle surface `mesh` in a neutral clay colour, shaded by its facet normals.
+    pub fn clay(mesh: &TriMesh, geometry: &[FacetGeometry], view: View, long_side: usize) -> Self {
+        Self::surface(
+            &mesh.positions,
+            &mesh.triangles,
+            view,
+            long_side,
+            |_| CLAY,
+            |t| geometry[t as usize].normal,
+        )
+    }
+
+    /// Outlines the rectangle Γ ± u ± v of `metric` where it is visible.
+    pub fn rectangle(&mut self, metric: &FacetMetric, colour: Rgb, width: f64) {
+        let corners = metric.corner_points();
+        for i in 0..4 {
+            self.segment(corners[i], corners[(i + 1) % 4], colour, width);
+        }
+    }
+
     /// The camera of the picture.
     pub fn camera(&self) -> &Camera {
         &self.buffer.camera
@@ -139,15 +159,7 @@ pub fn input_picture(
     view: View,
     long_side: usize,
 ) -> Canvas {
-    Picture::surface(
-        &mesh.positions,
-        &mesh.triangles,
-        view,
-        long_side,
-        |_| CLAY,
-        |t| geometry[t as usize].normal,
-    )
-    .canvas
+    Picture::clay(mesh, geometry, view, long_side).canvas
 }
 
 /// The metric (paper Fig. 1b): the rectangle Γ ± u ± v of a sample of visible facets, spaced by
@@ -160,19 +172,9 @@ pub fn metric_picture(
     long_side: usize,
     spacing: f64,
 ) -> Canvas {
-    let mut picture = Picture::surface(
-        &mesh.positions,
-        &mesh.triangles,
-        view,
-        long_side,
-        |_| CLAY,
-        |t| geometry[t as usize].normal,
-    );
+    let mut picture = Picture::clay(mesh, geometry, view, long_side);
     for f in screen_sample(&picture, geometry, spacing) {
-        let corners = metrics[f as usize].corner_points();
-        for i in 0..4 {
-            picture.segment(corners[i], corners[(i + 1) % 4], RECTANGLE, 1.5);
-        }
+        picture.rectangle(&metrics[f as usize], RECTANGLE, 1.5);
     }
     picture.canvas
 }
@@ -187,14 +189,7 @@ pub fn shift_picture(
     long_side: usize,
     spacing: f64,
 ) -> Canvas {
-    let mut picture = Picture::surface(
-        &mesh.positions,
-        &mesh.triangles,
-        view,
-        long_side,
-        |_| CLAY,
-        |t| geometry[t as usize].normal,
-    );
+    let mut picture = Picture::clay(mesh, geometry, view, long_side);
     for f in screen_sample(&picture, geometry, spacing) {
         let (c, gamma) = (geometry[f as usize].centroid, metrics[f as usize].center);
         picture.segment(c, gamma, SHIFT, 1.5);
@@ -230,10 +225,7 @@ pub fn decomposition_picture(
         |t| geometry[t as usize].normal,
     );
     for &g in generators {
-        let corners = metrics[g as usize].corner_points();
-        for i in 0..4 {
-            picture.segment(corners[i], corners[(i + 1) % 4], INK, 1.2);
-        }
+        picture.rectangle(&metrics[g as usize], INK, 1.2);
     }
     picture.canvas
 }

@@ -128,12 +128,11 @@ pub fn decomposition_system(
     let start = Instant::now();
     if rebuild {
         // The previous generators, by facet, seed a warm start after an edit.
-        let previous: Option<Vec<u32>> = state.greedy.as_ref().filter(|_| partial).map(|g| {
-            g.generators()
-                .iter()
-                .map(|&c| g.candidates().list[c as usize].facet)
-                .collect()
-        });
+        let previous: Option<Vec<u32>> = state
+            .greedy
+            .as_ref()
+            .filter(|_| partial)
+            .map(|g| g.generator_facets());
         let removed: Vec<u32> = state.entities.keys().copied().collect();
         for (_, e) in state.entities.drain() {
             commands.entity(e).despawn();
@@ -163,14 +162,9 @@ pub fn decomposition_system(
         }
         let placed = greedy.generators();
         for &a in &placed {
-            let facet = greedy.candidates().list[a as usize].facet;
-            let e = commands
-                .spawn(Generator {
-                    candidate: a,
-                    facet,
-                })
-                .id();
-            state.entities.insert(a, e);
+            state
+                .entities
+                .insert(a, spawn_generator(&mut commands, &greedy, a));
         }
         if !placed.is_empty() {
             generators_changed.write(GeneratorsChanged {
@@ -250,14 +244,7 @@ pub fn decomposition_system(
             removed.push(r);
         }
         if let Some(a) = change.added {
-            let facet = greedy.candidates().list[a as usize].facet;
-            let e = commands
-                .spawn(Generator {
-                    candidate: a,
-                    facet,
-                })
-                .id();
-            entities.insert(a, e);
+            entities.insert(a, spawn_generator(&mut commands, greedy, a));
             added.push(a);
         }
     }
@@ -276,6 +263,17 @@ pub fn decomposition_system(
             seconds,
         });
     }
+}
+
+/// Spawns the [`Generator`] entity of placed candidate `a`.
+fn spawn_generator(commands: &mut Commands, greedy: &Greedy, a: u32) -> Entity {
+    let facet = greedy.candidates().list[a as usize].facet;
+    commands
+        .spawn(Generator {
+            candidate: a,
+            facet,
+        })
+        .id()
 }
 
 /// The sorted union of id lists, without repeats.

@@ -136,11 +136,7 @@ pub fn meshing_system(
         sink.send(EngineEvent::ResultReady { polygons });
         return;
     }
-    let generators: Vec<u32> = greedy
-        .generators()
-        .iter()
-        .map(|&c| greedy.candidates().list[c as usize].facet)
-        .collect();
+    let generators: Vec<u32> = greedy.generator_facets();
     let result = pool.install(|| mesh(&input, &generators, &meshing_params));
     let mut changed = Vec::new();
     for (f, (slot, &r)) in region

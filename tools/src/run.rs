@@ -141,6 +141,15 @@ fn run_pipeline(run: RunInput) -> Result<RunOutcome, CliError> {
     let metrics = session.metrics();
     let metric_report = *session.world().resource::<MetricReport>();
     let geometry = facet_geometry(&mut session);
+    // Output deviation is measured against the input's own normals, smoothed or not: the
+    // session's geometry unless the normals were smoothed.
+    let reference = match run.smoothing {
+        Some(_) => {
+            let surface = session.surface();
+            FacetGeometry::of_mesh(&surface.mesh, &surface.topology)
+        }
+        None => geometry.clone(),
+    };
     let mean_area = geometry.iter().map(|g| g.area).sum::<f64>() / geometry.len().max(1) as f64;
     let threads = session
         .world()
@@ -182,8 +191,6 @@ fn run_pipeline(run: RunInput) -> Result<RunOutcome, CliError> {
     let (meshing, output, poly) = match session.meshing().meshing.as_ref() {
         Some(m) if run.until >= Until::Partition => {
             let surface = session.surface();
-            // Deviation is measured against the input's own normals, smoothed or not.
-            let reference = FacetGeometry::of_mesh(&surface.mesh, &surface.topology);
             let quality = output_quality(
                 &surface.mesh,
                 &reference,
@@ -223,6 +230,7 @@ fn run_pipeline(run: RunInput) -> Result<RunOutcome, CliError> {
         visuals_of(
             &session,
             &geometry,
+            &reference,
             &metrics,
             run.epsilon_deg,
             run.decomposition.energy.alpha,
@@ -273,12 +281,12 @@ fn run_pipeline(run: RunInput) -> Result<RunOutcome, CliError> {
 fn visuals_of(
     session: &Session,
     geometry: &[FacetGeometry],
+    reference: &[FacetGeometry],
     metrics: &[rectmesh::metric::FacetMetric],
     epsilon_deg: f64,
     alpha: f64,
 ) -> Visuals {
     let surface = session.surface();
-    let reference = FacetGeometry::of_mesh(&surface.mesh, &surface.topology);
     let mut visuals = Visuals {
         mesh: surface.mesh.clone(),
         metrics: metrics.to_vec(),
@@ -299,11 +307,7 @@ fn visuals_of(
             .cos_epsilon(),
         );
         // Generators are candidate ids; the maps and pictures name them by their facet.
-        let generators: Vec<u32> = greedy
-            .generators()
-            .iter()
-            .map(|&c| greedy.candidates().list[c as usize].facet)
-            .collect();
+        let generators: Vec<u32> = greedy.generator_facets();
         visuals.nearest_generator = Some(nearest_covering_generator(&input, &generators));
         visuals.generators = Some(generators);
         visuals.coverage = Some(greedy.coverage().to_vec());
@@ -331,7 +335,7 @@ fn visuals_of(
         visuals.region_of_facet = Some(m.partition.region_of_facet.clone());
         visuals.polymesh = Some(m.mesh.clone());
     }
-    visuals.geometry = reference;
+    visuals.geometry = reference.to_vec();
     visuals
 }
 
