@@ -346,33 +346,44 @@ fn real_meshes_converge() {
     }
 }
 
-/// The experimental lazy re-costing ends exactly locally optimal, with exact energies, and does not
-/// depend on the budget or the thread count either.
+/// Lazy re-costing (lower bounds for dirty additions, exact costs when they reach the top) applies
+/// the same operators as eager re-costing, bit for bit, with fewer exact evaluations; it does not
+/// depend on the budget or the thread count either, and ends exactly locally optimal.
 #[test]
-fn lazy_recosting_ends_locally_optimal() {
+fn lazy_recosting_equals_eager() {
     use rectmesh::decomposition::Recosting;
     let p = prepared(shape(Shape::Torus, 18, 0.3), 15.0);
     let input = p.input();
-    let lazy = DecompositionParams {
-        recosting: Recosting::Lazy,
+    let with = |recosting| DecompositionParams {
+        recosting,
         ..params(0.5)
     };
-    let run = |budget: usize, threads: usize| {
+    let run = |params: DecompositionParams, budget: usize, threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
             .unwrap();
         pool.install(|| {
-            let mut g = Greedy::new(&input, lazy);
+            let mut g = Greedy::new(&input, params);
             while !g.converged() {
                 g.step(&input, budget);
             }
             g
         })
     };
-    let g = run(usize::MAX, 2);
-    let other = run(5, 1);
-    assert_eq!(g.generators(), other.generators());
+    let g = run(with(Recosting::Lazy), usize::MAX, 2);
+    let eager = run(with(Recosting::Eager), usize::MAX, 2);
+    assert_eq!(g.log(), eager.log());
+    assert_eq!(g.generators(), eager.generators());
+    assert!(g.log().len() > 10);
+    assert!(
+        g.recosted() < eager.recosted() && g.bounded() > 0 && eager.bounded() == 0,
+        "exact evaluations: lazy {} (and {} bounds), eager {}",
+        g.recosted(),
+        g.bounded(),
+        eager.recosted()
+    );
+    let other = run(with(Recosting::Lazy), 5, 1);
     assert_eq!(g.log(), other.log());
     let mut previous = f64::INFINITY;
     for entry in g.log() {
@@ -384,14 +395,31 @@ fn lazy_recosting_ends_locally_optimal() {
         );
         previous = e;
     }
-    let (ev, ef) = energy_from_scratch(&input, g.candidates(), &g.params().energy, &g.generators());
-    assert_eq!(ev, g.coverage_energy());
-    assert!((ef - g.conformity_energy()).abs() <= 1e-9 * ef.max(1.0));
-    let (op, cost) = g.best_operator_exhaustive(&input).unwrap();
-    assert!(
-        cost >= -1e-9 * g.energy().max(1.0),
-        "{op:?} would still lower E by {cost}"
-    );
+    assert_exact_and_locally_optimal(&g, &input);
+}
+
+/// Every lower bound the lazy mode would push for an addition is at most the addition's exact
+/// cost, at every state of a run.
+#[test]
+fn addition_bounds_never_exceed_exact_costs() {
+    let p = prepared(shape(Shape::Saddle, 14, 0.3), 15.0);
+    let input = p.input();
+    let mut g = Greedy::new(&input, params(0.5));
+    let mut scratch = FloodScratch::new(input.geometry.len(), input.positions.len());
+    let mut checked = 0;
+    while !g.converged() {
+        g.step(&input, 3);
+        let generators = g.generators();
+        for o in (0..g.candidates().len() as u32).filter(|o| generators.binary_search(o).is_err()) {
+            let bound = g.add_bound(&input, o, &mut scratch);
+            let exact = g
+                .evaluate(&input, Operator::Add(o), &mut scratch)
+                .total(0.5);
+            assert!(bound <= exact, "add({o}): bound {bound} > exact {exact}");
+            checked += 1;
+        }
+    }
+    assert!(checked > 1000, "{checked}");
 }
 
 /// Checks the tracked energies against a from-scratch evaluation and that no single operator

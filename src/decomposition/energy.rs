@@ -75,6 +75,16 @@ pub fn importance(m: &FacetMetric, corner: DVec3, w: DVec3) -> f64 {
     }
 }
 
+/// The quadrant corner of `m` seen from vertex `w` (an index into [`FacetMetric::corners`]) and the
+/// weight Φ(χ, w)/ḡ of that corner at w: what [`CornerView`] holds, without the generator id.
+pub fn corner_and_weight(input: &DecompositionInput<'_>, m: &FacetMetric, w: u32) -> (usize, f64) {
+    let p = input.positions[w as usize];
+    let quadrant = quadrant_corner(m, p);
+    let corner = input.positions[m.corners[quadrant] as usize];
+    let gbar = 0.5 * (m.u.length() + m.v.length());
+    (quadrant, importance(m, corner, p) / gbar)
+}
+
 /// What the conformity of one vertex needs of one covering generator: cached per (vertex, placed
 /// generator) while the generator stays placed.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -91,13 +101,11 @@ impl CornerView {
     /// The view of vertex `w` from the generator with generator facet `g_facet`.
     pub fn new(input: &DecompositionInput<'_>, generator: u32, g_facet: u32, w: u32) -> Self {
         let m = &input.metrics[g_facet as usize];
-        let p = input.positions[w as usize];
-        let corner = input.positions[m.corners[quadrant_corner(m, p)] as usize];
-        let gbar = 0.5 * (m.u.length() + m.v.length());
+        let (quadrant, weight) = corner_and_weight(input, m, w);
         CornerView {
             generator,
-            corner,
-            weight: importance(m, corner, p) / gbar,
+            corner: input.positions[m.corners[quadrant] as usize],
+            weight,
         }
     }
 
@@ -108,13 +116,12 @@ impl CornerView {
 }
 
 /// One unordered pair's term ‖χ₁ − χ₂‖ (Φ₁/ḡ₁ + Φ₂/ḡ₂).
+///
+/// Branch-free: the weights are ≥ 0 and the distance finite, so a zero weight sum gives +0.0
+/// exactly, as a test would; the branch it replaces was unpredictable (most views have weight 0).
+#[inline]
 pub fn pair_term(a: &CornerView, b: &CornerView) -> f64 {
-    let w = a.weight + b.weight;
-    if w > 0.0 {
-        a.corner.distance(b.corner) * w
-    } else {
-        0.0
-    }
+    a.corner.distance(b.corner) * (a.weight + b.weight)
 }
 
 impl EnergyParams {

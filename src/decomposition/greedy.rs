@@ -13,9 +13,14 @@
 //! other operator's cost depends only on coverage and vertex coverage the application did not touch.
 
 use super::candidates::{Candidates, DecompositionInput, FloodScratch, covering_set, vertex_cover};
-use super::energy::{CornerView, EnergyParams, Isolation, pair_term, vertex_energy};
+use super::energy::{
+    CornerView, EnergyParams, Isolation, corner_and_weight, pair_term, vertex_energy,
+};
+use crate::epoch::EpochSet;
 use crate::rng::mix;
+use glam::DVec3;
 use rayon::prelude::*;
+use smallvec::SmallVec;
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 use std::sync::atomic::{AtomicUsize, Ordering as AtomicOrdering};
@@ -31,22 +36,26 @@ pub struct DecompositionParams {
     pub relocate_fraction: f64,
     /// Seed of the relocation samples.
     pub seed: u64,
-    /// When dirty operators are re-costed. Default [`Recosting::Eager`].
+    /// When dirty operators are re-costed. Default [`Recosting::Lazy`].
     pub recosting: Recosting,
 }
 
 /// When the operators an application made dirty are re-costed.
+///
+/// Both modes apply the same operators in the same order and end in the same state, bit for bit;
+/// they differ in how many exact evaluations that takes.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Recosting {
-    /// Right after each application, before the next pop (the paper's semantics: every key in the
-    /// queue is exact, so the operator applied is always the cheapest one).
-    #[default]
+    /// Every dirty operator is evaluated exactly right after each application, before the next
+    /// pop (the paper's semantics: every key in the queue is exact). The reference.
     Eager,
-    /// Marked stale and re-evaluated when they reach the top of the queue, with a sweep that
-    /// re-evaluates every feasible operator before convergence is declared (`notes/algorithm.md`
-    /// §3.6). The end state is exactly locally optimal, but an operator whose cost dropped can stay
-    /// buried under its stale key for a while, so the order of applications, and hence the result,
-    /// can differ from eager mode: experimental, for measurement.
+    /// A dirty addition is pushed with a cheap lower bound of its new cost
+    /// ([`Greedy::add_bound`]) and evaluated exactly only when that bound reaches the top of the
+    /// queue; deletions and relocations are evaluated at once. No operator whose cost can have
+    /// dropped stays under a stale key: every key in the queue is exact or a lower bound of the
+    /// exact cost, so an exact key at the top is the cheapest operator, as in eager mode (ties
+    /// included: they are broken by kind and ids either way). Bounds are used only when α, κ ≥ 0.
+    #[default]
     Lazy,
 }
 
@@ -167,8 +176,8 @@ struct Entry {
     key: f64,
     op: Operator,
     versions: (u32, u32),
-    /// The application count when the key was computed (lazy mode's staleness test).
-    pushed_at: u64,
+    /// The key is the exact cost (else a lower bound of it).
+    exact: bool,
 }
 
 impl Entry {
@@ -199,18 +208,65 @@ impl Ord for Entry {
     }
 }
 
-/// The covering set C and vertex neighbourhood V₂ of a candidate.
+/// The covering set C and vertex neighbourhood V₂ of a candidate, with the candidate's view of
+/// every vertex of V₂ (its quadrant corner χ and weight Φ(χ, w)/ḡ) computed once: evaluations and
+/// applications read the views instead of recomputing them per vertex.
 #[derive(Clone, Debug, Default)]
 struct CandidateSets {
+    /// The candidate.
+    id: u32,
     facets: Vec<u32>,
     vertices: Vec<u32>,
-    /// `in_zone[i]`: `vertices[i]` lies in one of the candidate's corner zones (Φ > 0).
-    in_zone: Vec<bool>,
+    /// `quadrant[i]`: the index of the corner χ_{w,g} seen from `vertices[i]`.
+    quadrant: Vec<u8>,
+    /// `weight[i]` = Φ_g(χ_{w,g}, w)/ḡ at `vertices[i]`: > 0 exactly where w lies in a corner zone.
+    weight: Vec<f64>,
+    /// The positions of the candidate's corner vertices, in [`FacetMetric::corners`] order.
+    ///
+    /// [`FacetMetric::corners`]: crate::metric::FacetMetric::corners
+    corners: [DVec3; 4],
 }
 
-/// Ids held by the candidate-set cache at most (4 bytes each): beyond it sets are recomputed on
-/// demand, so memory stays bounded on surfaces where Σ(|C| + |V₂|) is large.
-const CACHE_CAPACITY: usize = 1 << 25;
+impl CandidateSets {
+    /// C, V₂ and the views of candidate `c` (generator facet `g`).
+    fn compute(input: &DecompositionInput<'_>, c: u32, g: u32, scratch: &mut FloodScratch) -> Self {
+        let mut sets = CandidateSets {
+            id: c,
+            ..CandidateSets::default()
+        };
+        covering_set(input, g, scratch, &mut sets.facets);
+        vertex_cover(input, g, &sets.facets, scratch, &mut sets.vertices);
+        let m = &input.metrics[g as usize];
+        (sets.quadrant, sets.weight) = sets
+            .vertices
+            .iter()
+            .map(|&w| {
+                let (q, weight) = corner_and_weight(input, m, w);
+                (q as u8, weight)
+            })
+            .unzip();
+        sets.corners = m.corners.map(|v| input.positions[v as usize]);
+        sets
+    }
+
+    /// The candidate's view of `vertices[i]`, equal to [`CornerView::new`] for that vertex.
+    fn view(&self, i: usize) -> CornerView {
+        CornerView {
+            generator: self.id,
+            corner: self.corners[self.quadrant[i] as usize],
+            weight: self.weight[i],
+        }
+    }
+
+    /// Bytes held by the lists.
+    fn bytes(&self) -> usize {
+        4 * self.facets.len() + 13 * self.vertices.len()
+    }
+}
+
+/// Bytes held by the candidate-set cache at most: beyond it sets are recomputed on demand, so
+/// memory stays bounded on surfaces where Σ(|C| + |V₂|) is large.
+const CACHE_CAPACITY: usize = 1 << 28;
 
 /// Candidate sets computed once and reused by every later evaluation, up to [`CACHE_CAPACITY`].
 #[derive(Debug, Default)]
@@ -247,16 +303,8 @@ impl SetCache {
         if let Some(sets) = self.sets[c as usize].get() {
             return sets.clone();
         }
-        let mut sets = CandidateSets::default();
-        covering_set(input, g, scratch, &mut sets.facets);
-        vertex_cover(input, g, &sets.facets, scratch, &mut sets.vertices);
-        sets.in_zone = sets
-            .vertices
-            .iter()
-            .map(|&w| CornerView::new(input, c, g, w).in_zone())
-            .collect();
-        let sets = Arc::new(sets);
-        let size = sets.facets.len() + sets.vertices.len();
+        let sets = Arc::new(CandidateSets::compute(input, c, g, scratch));
+        let size = sets.bytes();
         if self.held.fetch_add(size, AtomicOrdering::Relaxed) + size <= CACHE_CAPACITY {
             let _ = self.sets[c as usize].set(sets.clone());
         } else {
@@ -264,6 +312,21 @@ impl SetCache {
         }
         sets
     }
+}
+
+/// The conformity state of one vertex w.
+#[derive(Clone, Debug, Default)]
+struct VertexState {
+    /// N_w with each generator's view of w (inline up to six generators, the common case).
+    cover: SmallVec<[CornerView; 6]>,
+    /// P(w) = Σ over unordered pairs of N_w of the pair term.
+    pair_sum: f64,
+    /// #{h ∈ N_w : w lies in a corner zone of h}. Where it is 0, E_f(w) = 0 exactly (P(w) is reset
+    /// to 0) under the corner-zone and no-isolation rules, and an operator whose generator has no
+    /// zone at w cannot change E_f(w): evaluations skip such vertices.
+    zones: u32,
+    /// E_f(w).
+    energy: f64,
 }
 
 /// Outcome of [`Greedy::step`].
@@ -289,14 +352,10 @@ pub struct Greedy {
     sets: Vec<Option<Arc<CandidateSets>>>,
     cache: SetCache,
     coverage: Vec<u32>,
-    /// N_w with each generator's cached view of w.
-    vertex_cover: Vec<Vec<CornerView>>,
-    /// P(w) = Σ over unordered pairs of N_w of the pair term.
-    pair_sum: Vec<f64>,
-    /// #{h ∈ N_w : w lies in a corner zone of h}. Where it is 0, E_f(w) = 0 exactly (P(w) is reset
-    /// to 0) under the corner-zone and no-isolation rules, and an operator whose generator has no
-    /// zone at w cannot change E_f(w): evaluations skip such vertices.
-    zone_count: Vec<u32>,
+    /// N_w, P(w), the zone count and E_f(w) of every vertex, packed so that an evaluation reads
+    /// one record per vertex.
+    vertex_state: Vec<VertexState>,
+    /// E_f(w) per vertex: the same values as `vertex_state`, as a slice for the callers.
     vertex_energy: Vec<f64>,
     coverage_energy: u64,
     conformity_energy: f64,
@@ -304,16 +363,22 @@ pub struct Greedy {
     targets: Vec<Vec<u32>>,
     sources: Vec<Vec<u32>>,
     heap: BinaryHeap<Entry>,
+    /// The heap's length after the last compaction (it is compacted when it doubles).
+    compacted_len: usize,
     log: Vec<LogEntry>,
     counts: OperatorCounts,
     converged: bool,
+    /// Exact evaluations so far.
     recosted: usize,
-    /// Applications so far.
-    clock: u64,
-    /// Lazy mode: the application after which each candidate's operators were last made dirty.
-    dirty_since: Vec<u64>,
-    /// Lazy mode: every feasible operator was re-evaluated since the last application.
-    swept: bool,
+    /// Lower bounds pushed instead of exact evaluations so far (lazy mode).
+    bounded: usize,
+    /// (`recosted`, `bounded`) when the constructor had filled the queue.
+    fill: (usize, usize),
+    /// ⌊w⌋ per vertex: a lower bound of E_f(w; N_w ∪ {o}) − E_f(w) for any added candidate o
+    /// ([`Greedy::add_bound`]).
+    add_floor: Vec<f64>,
+    /// The vertices the last application touched (V₂ of the generators it removed and added).
+    touched: EpochSet,
     /// Flood buffers of the sequential part of [`Greedy::step`], kept across calls so that small
     /// budgets do not reallocate them.
     scratch: FloodScratch,
@@ -350,7 +415,8 @@ impl Greedy {
     pub fn new(input: &DecompositionInput<'_>, params: DecompositionParams) -> Self {
         let mut greedy = Self::empty(input, params);
         let all: Vec<Operator> = (0..greedy.placed.len() as u32).map(Operator::Add).collect();
-        greedy.recost(input, &all);
+        greedy.recost(input, &all, true);
+        greedy.fill = (greedy.recosted, greedy.bounded);
         greedy
     }
 
@@ -380,7 +446,8 @@ impl Greedy {
         }
         greedy.scratch = scratch;
         let ops = greedy.all_operators();
-        greedy.recost(input, &ops);
+        greedy.recost(input, &ops, true);
+        greedy.fill = (greedy.recosted, greedy.bounded);
         greedy
     }
 
@@ -394,9 +461,8 @@ impl Greedy {
         self.version.iter_mut().for_each(|v| *v = v.wrapping_add(1));
         self.heap.clear();
         self.converged = false;
-        self.swept = false;
         let ops = self.all_operators();
-        self.recost(input, &ops);
+        self.recost(input, &ops, true);
     }
 
     /// Candidates of `input` and an empty generator set; the queue is empty.
@@ -411,9 +477,7 @@ impl Greedy {
             sets: vec![None; nc],
             cache: SetCache::new(nc),
             coverage: vec![0; nf],
-            vertex_cover: vec![Vec::new(); nv],
-            pair_sum: vec![0.0; nv],
-            zone_count: vec![0; nv],
+            vertex_state: vec![VertexState::default(); nv],
             vertex_energy: vec![0.0; nv],
             coverage_energy: nf as u64,
             conformity_energy: 0.0,
@@ -421,13 +485,15 @@ impl Greedy {
             targets: vec![Vec::new(); nc],
             sources: vec![Vec::new(); nc],
             heap: BinaryHeap::new(),
+            compacted_len: 0,
             log: Vec::new(),
             counts: OperatorCounts::default(),
             converged: false,
             recosted: 0,
-            clock: 0,
-            dirty_since: vec![0; nc],
-            swept: false,
+            bounded: 0,
+            fill: (0, 0),
+            add_floor: vec![0.0; nv],
+            touched: EpochSet::new(nv),
             scratch: FloodScratch::new(nf, nv),
             pool: ScratchPool::default(),
             candidates,
@@ -495,9 +561,24 @@ impl Greedy {
         self.converged
     }
 
-    /// Operators re-costed so far (the initial fill included).
+    /// Exact operator evaluations so far (the initial fill included).
     pub fn recosted(&self) -> usize {
         self.recosted
+    }
+
+    /// Lower bounds pushed in place of exact evaluations so far (lazy mode; 0 in eager mode).
+    pub fn bounded(&self) -> usize {
+        self.bounded
+    }
+
+    /// Exact evaluations since the constructor filled the queue.
+    pub fn recosted_after_fill(&self) -> usize {
+        self.recosted - self.fill.0
+    }
+
+    /// Lower bounds pushed since the constructor filled the queue.
+    pub fn bounded_after_fill(&self) -> usize {
+        self.bounded - self.fill.1
     }
 
     /// The relocation targets of placed generator `g` (empty when g is not placed).
@@ -541,48 +622,49 @@ impl Greedy {
         scratch: &mut FloodScratch,
     ) -> Cost {
         let (removed, added) = op.effect();
-        let empty = Arc::new(CandidateSets::default());
-        let add = added.map_or(empty.clone(), |a| {
+        let add = added.map(|a| {
             self.cache
                 .get(input, a, self.candidates.list[a as usize].facet, scratch)
         });
-        let (add_facets, add_vertices) = (&add.facets, &add.vertices);
-        let rem = removed.map_or(empty, |r| self.sets[r as usize].clone().expect("placed"));
+        let rem = removed.map(|r| self.sets[r as usize].as_deref().expect("placed"));
+        let add = add.as_deref();
 
-        scratch.facets.clear();
-        for &f in &rem.facets {
-            scratch.facets.insert(f);
-        }
-        scratch.second.clear();
+        // ΔE_v: +(2v − 1) on C(added) \ C(removed), +(3 − 2v) on C(removed) \ C(added).
         let mut coverage = 0i64;
-        for &f in add_facets {
-            scratch.second.insert(f);
-            if !scratch.facets.contains(f) {
-                coverage += 2 * self.coverage[f as usize] as i64 - 1;
+        let gain = |f: &u32| 2 * self.coverage[*f as usize] as i64 - 1;
+        let loss = |f: &u32| 3 - 2 * self.coverage[*f as usize] as i64;
+        match (rem, add) {
+            (None, Some(a)) => coverage = a.facets.iter().map(gain).sum(),
+            (Some(r), None) => coverage = r.facets.iter().map(loss).sum(),
+            (Some(r), Some(a)) => {
+                scratch.facets.clear();
+                for &f in &r.facets {
+                    scratch.facets.insert(f);
+                }
+                scratch.second.clear();
+                for f in &a.facets {
+                    scratch.second.insert(*f);
+                    if !scratch.facets.contains(*f) {
+                        coverage += gain(f);
+                    }
+                }
+                for f in &r.facets {
+                    if !scratch.second.contains(*f) {
+                        coverage += loss(f);
+                    }
+                }
             }
-        }
-        for &f in &rem.facets {
-            if !scratch.second.contains(f) {
-                coverage += 3 - 2 * self.coverage[f as usize] as i64;
-            }
+            (None, None) => {}
         }
 
-        scratch.vertices.clear();
-        for &w in &rem.vertices {
-            scratch.vertices.insert(w);
-        }
-        scratch.second_vertices.clear();
-        let added_facet = added.map(|a| self.candidates.list[a as usize].facet);
         let energy = &self.params.energy;
-        // `in_added`: w ∈ V₂ of the added candidate (a relocation's removed-only vertices are not).
-        let eval = |w: u32, in_added: bool| {
-            let list = &self.vertex_cover[w as usize];
-            let view = added
-                .zip(added_facet)
-                .filter(|_| in_added)
-                .map(|(a, f)| CornerView::new(input, a, f, w));
+        // E_f(w) after the operator minus before, given the added candidate's view of w (None
+        // where w is not in V₂ of the added candidate).
+        let eval = |w: u32, view: Option<CornerView>| {
+            let state = &self.vertex_state[w as usize];
+            let list = &state.cover;
             let kept = |h: &&CornerView| Some(h.generator) != removed;
-            let mut pair_sum = self.pair_sum[w as usize];
+            let mut pair_sum = state.pair_sum;
             let mut n = list.len();
             let removed_view = removed.and_then(|r| list.iter().find(|v| v.generator == r));
             if let Some(rv) = removed_view {
@@ -605,25 +687,34 @@ impl Greedy {
                 1 => view.or_else(|| list.iter().find(kept).copied()),
                 _ => None,
             };
-            let zones = self.zone_count[w as usize] as i64
-                - removed_view.is_some_and(CornerView::in_zone) as i64
+            let zones = state.zones as i64 - removed_view.is_some_and(CornerView::in_zone) as i64
                 + view.is_some_and(|v| v.in_zone()) as i64;
             // As `apply` does: with fewer than two generators or no zone left there are no pairs.
             let pair_sum = if n >= 2 && zones > 0 { pair_sum } else { 0.0 };
-            energy.vertex_energy_from(n, pair_sum, lone.as_ref()) - self.vertex_energy[w as usize]
+            energy.vertex_energy_from(n, pair_sum, lone.as_ref()) - state.energy
         };
         let skip_zone_free = energy.isolation != Isolation::AllVertices;
-        let zone_free = |w: u32| skip_zone_free && self.zone_count[w as usize] == 0;
+        let zone_free = |w: u32| skip_zone_free && self.vertex_state[w as usize].zones == 0;
         let mut conformity = 0.0;
-        for (&w, &in_zone) in add_vertices.iter().zip(&add.in_zone) {
-            scratch.second_vertices.insert(w);
-            if in_zone || !zone_free(w) {
-                conformity += eval(w, true);
+        if let Some(a) = add {
+            let relocation = rem.is_some();
+            if relocation {
+                scratch.second_vertices.clear();
+            }
+            for (i, &w) in a.vertices.iter().enumerate() {
+                if relocation {
+                    scratch.second_vertices.insert(w);
+                }
+                if a.weight[i] > 0.0 || !zone_free(w) {
+                    conformity += eval(w, Some(a.view(i)));
+                }
             }
         }
-        for &w in &rem.vertices {
-            if !scratch.second_vertices.contains(w) && !zone_free(w) {
-                conformity += eval(w, false);
+        if let Some(r) = rem {
+            for &w in &r.vertices {
+                if (add.is_none() || !scratch.second_vertices.contains(w)) && !zone_free(w) {
+                    conformity += eval(w, None);
+                }
             }
         }
         Cost {
@@ -632,19 +723,65 @@ impl Greedy {
         }
     }
 
-    /// Evaluates `ops` in parallel and pushes the feasible ones with fresh version stamps.
-    fn recost(&mut self, input: &DecompositionInput<'_>, ops: &[Operator]) {
+    /// A lower bound of the cost of add(o) in the current state, valid for α, κ ≥ 0.
+    ///
+    /// ΔE_v is exact. For ΔE_f, adding o at a vertex w of V₂(o) adds non-negative pair terms to
+    /// P(w) while the normalisation goes from C(n, 2) to C(n + 1, 2), so for n = |N_w| ≥ 2
+    /// E_f(w; N_w ∪ {o}) ≥ κP(w)/C(n + 1, 2) = E_f(w)·(n − 1)/(n + 1): the vertex's change is at
+    /// least ⌊w⌋ = −2E_f(w)/(n + 1); for n ≤ 1 it is at least ⌊w⌋ = −E_f(w), as E_f ≥ 0. So
+    /// ΔE ≥ ΔE_v + α·Σ_{w ∈ V₂(o)} ⌊w⌋, which is tight where o's corners meet its neighbours'. A
+    /// relative slack of 10⁻¹⁰ covers the rounding of both sums.
+    pub fn add_bound(
+        &self,
+        input: &DecompositionInput<'_>,
+        o: u32,
+        scratch: &mut FloodScratch,
+    ) -> f64 {
+        let sets = self
+            .cache
+            .get(input, o, self.candidates.list[o as usize].facet, scratch);
+        let coverage: i64 = sets
+            .facets
+            .iter()
+            .map(|&f| 2 * self.coverage[f as usize] as i64 - 1)
+            .sum();
+        let floor: f64 = sets
+            .vertices
+            .iter()
+            .map(|&w| self.add_floor[w as usize])
+            .sum();
+        let bound = coverage as f64 + self.params.energy.alpha * floor;
+        bound - 1e-10 * (1.0 + bound.abs())
+    }
+
+    /// Whether lower bounds may stand in for exact costs.
+    fn bounds_valid(&self) -> bool {
+        self.params.recosting == Recosting::Lazy
+            && self.params.energy.alpha >= 0.0
+            && self.params.energy.kappa >= 0.0
+    }
+
+    /// Costs `ops` in parallel and pushes the feasible ones with the current version stamps:
+    /// exactly, or, where `bounds` allows and the mode does, additions with their lower bound.
+    fn recost(&mut self, input: &DecompositionInput<'_>, ops: &[Operator], bounds: bool) {
         let this = &*self;
-        let costs: Vec<Option<f64>> = ops
+        let bounds = bounds && self.bounds_valid();
+        let costs: Vec<Option<(f64, bool)>> = ops
             .par_chunks(32)
             .flat_map_iter(|chunk| {
                 let mut scratch = this.pool.take(input);
-                let costs: Vec<Option<f64>> = chunk
+                let costs: Vec<Option<(f64, bool)>> = chunk
                     .iter()
                     .map(|&op| {
-                        this.feasible(op).then(|| {
-                            this.evaluate(input, op, &mut scratch)
-                                .total(this.params.energy.alpha)
+                        this.feasible(op).then(|| match op {
+                            Operator::Add(o) if bounds => {
+                                (this.add_bound(input, o, &mut scratch), false)
+                            }
+                            _ => (
+                                this.evaluate(input, op, &mut scratch)
+                                    .total(this.params.energy.alpha),
+                                true,
+                            ),
                         })
                     })
                     .collect();
@@ -652,9 +789,13 @@ impl Greedy {
                 costs
             })
             .collect();
-        self.recosted += ops.len();
         for (&op, cost) in ops.iter().zip(costs) {
-            if let Some(key) = cost {
+            if let Some((key, exact)) = cost {
+                if exact {
+                    self.recosted += 1;
+                } else {
+                    self.bounded += 1;
+                }
                 let (a, b) = op.ids();
                 let versions = (
                     self.version[a as usize],
@@ -668,7 +809,7 @@ impl Greedy {
                     key,
                     op,
                     versions,
-                    pushed_at: self.clock,
+                    exact,
                 });
             }
         }
@@ -703,19 +844,17 @@ impl Greedy {
                 *v -= 1;
             }
             for &w in &sets.vertices {
-                let list = &mut self.vertex_cover[w as usize];
-                let Some(at) = list.iter().position(|v| v.generator == r) else {
+                let state = &mut self.vertex_state[w as usize];
+                let Some(at) = state.cover.iter().position(|v| v.generator == r) else {
                     continue;
                 };
-                let rv = list.swap_remove(at);
-                let drop: f64 = list.iter().map(|h| pair_term(&rv, h)).sum();
-                let zones = &mut self.zone_count[w as usize];
-                *zones -= rv.in_zone() as u32;
+                let rv = state.cover.swap_remove(at);
+                let drop: f64 = state.cover.iter().map(|h| pair_term(&rv, h)).sum();
+                state.zones -= rv.in_zone() as u32;
                 // Below two generators, or with no zone left, every pair term is 0: reset exactly
                 // instead of keeping rounding residue.
-                let sum = &mut self.pair_sum[w as usize];
-                *sum = if list.len() >= 2 && *zones > 0 {
-                    *sum - drop
+                state.pair_sum = if state.cover.len() >= 2 && state.zones > 0 {
+                    state.pair_sum - drop
                 } else {
                     0.0
                 };
@@ -734,12 +873,12 @@ impl Greedy {
                 self.coverage_energy = self.coverage_energy + 2 * *v as u64 - 1;
                 *v += 1;
             }
-            for &w in &sets.vertices {
-                let view = CornerView::new(input, a, g, w);
-                self.zone_count[w as usize] += view.in_zone() as u32;
-                let list = &mut self.vertex_cover[w as usize];
-                self.pair_sum[w as usize] += list.iter().map(|h| pair_term(&view, h)).sum::<f64>();
-                list.push(view);
+            for (i, &w) in sets.vertices.iter().enumerate() {
+                let view = sets.view(i);
+                let state = &mut self.vertex_state[w as usize];
+                state.zones += view.in_zone() as u32;
+                state.pair_sum += state.cover.iter().map(|h| pair_term(&view, h)).sum::<f64>();
+                state.cover.push(view);
             }
             let targets = self.sample_targets(a, &sets.facets);
             for &t in &targets {
@@ -756,14 +895,17 @@ impl Greedy {
         change.vertices.sort_unstable();
         change.vertices.dedup();
         for &w in &change.vertices {
-            let list = &self.vertex_cover[w as usize];
+            let state = &mut self.vertex_state[w as usize];
             let e = self.params.energy.vertex_energy_from(
-                list.len(),
-                self.pair_sum[w as usize],
-                list.first(),
+                state.cover.len(),
+                state.pair_sum,
+                state.cover.first(),
             );
-            self.conformity_energy += e - self.vertex_energy[w as usize];
+            self.conformity_energy += e - state.energy;
+            state.energy = e;
             self.vertex_energy[w as usize] = e;
+            let n = state.cover.len() as f64;
+            self.add_floor[w as usize] = if n >= 2.0 { -2.0 * e / (n + 1.0) } else { -e };
         }
         change
     }
@@ -793,12 +935,39 @@ impl Greedy {
         }
         dirty.sort_unstable();
         dirty.dedup();
-        if self.params.recosting == Recosting::Lazy {
-            for &o in &dirty {
-                self.dirty_since[o as usize] = self.clock;
-            }
-            return self.new_operators(change);
+        // Exact filter: an operator of o reads v(f) on C(o), whose vertices lie in V₂(o), and N_w on
+        // V₂(o) only; the change touched exactly `change.vertices`, V₂ of the generators removed and
+        // added. The bounding-box tests above keep a superset, often several times larger.
+        self.touched.clear();
+        for &w in &change.vertices {
+            self.touched.insert(w);
         }
+        let this = &*self;
+        let meets: Vec<bool> = dirty
+            .par_chunks(32)
+            .flat_map_iter(|chunk| {
+                let mut scratch = this.pool.take(input);
+                let meets: Vec<bool> = chunk
+                    .iter()
+                    .map(|&o| {
+                        let sets = match &this.sets[o as usize] {
+                            Some(sets) => sets.clone(),
+                            None => this.cache.get(
+                                input,
+                                o,
+                                this.candidates.list[o as usize].facet,
+                                &mut scratch,
+                            ),
+                        };
+                        sets.vertices.iter().any(|&w| this.touched.contains(w))
+                    })
+                    .collect();
+                this.pool.give_back(scratch);
+                meets
+            })
+            .collect();
+        let mut meets = meets.into_iter();
+        dirty.retain(|_| meets.next() == Some(true));
         for &o in &dirty {
             self.version[o as usize] = self.version[o as usize].wrapping_add(1);
         }
@@ -839,27 +1008,18 @@ impl Greedy {
             if !self.is_current(&entry) {
                 continue;
             }
-            if self.is_stale(&entry) {
-                self.recost(input, &[entry.op]);
+            if !entry.exact {
+                // A lower bound reached the top: replace it by the exact cost.
+                self.recost(input, &[entry.op], false);
                 continue;
             }
             let tau = 1e-9 * self.energy().max(1.0);
             if entry.key >= -tau {
-                if self.params.recosting == Recosting::Lazy && !self.swept {
-                    // Nothing stale lowers E: re-evaluate everything before stopping.
-                    self.swept = true;
-                    self.version.iter_mut().for_each(|v| *v = v.wrapping_add(1));
-                    self.heap.clear();
-                    let ops = self.all_operators();
-                    self.recost(input, &ops);
-                    continue;
-                }
+                // Every other key is exact or a lower bound, and none is below this one.
                 self.heap.push(entry);
                 self.converged = true;
                 break;
             }
-            self.clock += 1;
-            self.swept = false;
             let change = self.apply(input, entry.op, &mut scratch);
             match entry.op {
                 Operator::Add(_) => self.counts.add += 1,
@@ -874,10 +1034,10 @@ impl Greedy {
                 conformity_energy: self.conformity_energy,
             });
             let ops = self.dirty_operators(input, &change);
-            self.recost(input, &ops);
+            self.recost(input, &ops, true);
             outcome.changes.push(change);
             outcome.applied += 1;
-            if self.heap.len() > 4 * self.placed.len() + 1024 {
+            if self.heap.len() > 2 * self.compacted_len + 1024 {
                 self.compact();
             }
         }
@@ -885,36 +1045,6 @@ impl Greedy {
         outcome.converged = self.converged;
         outcome.recosted = self.recosted - recosted_before;
         outcome
-    }
-
-    /// The operators an application made feasible (lazy mode pushes only these at once).
-    fn new_operators(&self, change: &Change) -> Vec<Operator> {
-        let mut ops = Vec::new();
-        if let Some(a) = change.added {
-            ops.push(Operator::Delete(a));
-            ops.extend(
-                self.targets[a as usize]
-                    .iter()
-                    .map(|&t| Operator::Relocate(a, t)),
-            );
-        }
-        if let Some(r) = change.removed {
-            ops.push(Operator::Add(r));
-            ops.extend(
-                self.sources[r as usize]
-                    .iter()
-                    .map(|&p| Operator::Relocate(p, r)),
-            );
-        }
-        ops
-    }
-
-    /// Lazy mode: whether the entry's key predates a change that can alter its cost.
-    fn is_stale(&self, e: &Entry) -> bool {
-        let (a, b) = e.op.ids();
-        self.params.recosting == Recosting::Lazy
-            && (self.dirty_since[a as usize] > e.pushed_at
-                || (b != u32::MAX && self.dirty_since[b as usize] > e.pushed_at))
     }
 
     /// Every feasible operator.
@@ -940,6 +1070,7 @@ impl Greedy {
     fn compact(&mut self) {
         let heap = std::mem::take(&mut self.heap);
         self.heap = heap.into_iter().filter(|e| self.is_current(e)).collect();
+        self.compacted_len = self.heap.len();
     }
 
     /// Runs to convergence.

@@ -65,8 +65,10 @@ pub struct DecompositionSummary {
     /// Facets covered by two generators or more.
     pub overlap_facets: usize,
     pub operators: rectmesh::decomposition::OperatorCounts,
-    /// Operators re-costed after applied ones, per applied operator.
+    /// Operators evaluated exactly after applied ones, per applied operator.
     pub recosted_per_operator: f64,
+    /// Lower bounds pushed instead of exact evaluations (lazy re-costing), per applied operator.
+    pub bounded_per_operator: f64,
 }
 
 /// Writes the energy log: `step,operator,delta,e_coverage,e_conformity`, one row per applied

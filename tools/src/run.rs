@@ -180,7 +180,8 @@ fn run_pipeline(run: RunInput) -> Result<RunOutcome, CliError> {
             orphan_facets: coverage.iter().filter(|&&v| v == 0).count(),
             overlap_facets: coverage.iter().filter(|&&v| v >= 2).count(),
             operators: counts,
-            recosted_per_operator: (g.recosted() - g.candidates().len()) as f64 / applied as f64,
+            recosted_per_operator: g.recosted_after_fill() as f64 / applied as f64,
+            bounded_per_operator: g.bounded_after_fill() as f64 / applied as f64,
         }
     });
     let decomposition_seconds = decomposition

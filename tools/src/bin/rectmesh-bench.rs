@@ -4,7 +4,8 @@
 //! time of each stage at ε = 15° and the process's peak resident memory. Meshes default to `amo.off`
 //! and `rocker-arm.obj` in `RECTMESH_MESHES` (or `../shared/meshes`).
 //!
-//! Environment: `NO_GREEDY=1` stops after the metric; `LAZY=1` uses the experimental lazy re-costing;
+//! Environment: `NO_GREEDY=1` stops after the metric; `EAGER=1` uses eager re-costing (the reference:
+//! the same result as the default lazy re-costing, with every dirty operator evaluated exactly);
 //! `BUDGET=N` stops the greedy after N applied operators (so the meshing stage can be timed on meshes
 //! whose decomposition does not converge quickly; the figures then describe an unconverged placement).
 
@@ -89,11 +90,10 @@ fn main() {
         let t3 = Instant::now();
         let dinput =
             DecompositionInput::new(mesh, &geometry, &metrics, &topology, params.cos_epsilon());
-        // LAZY=1 measures the experimental lazy re-costing instead of the eager default.
-        let recosting = if std::env::var_os("LAZY").is_some() {
-            rectmesh::decomposition::Recosting::Lazy
-        } else {
+        let recosting = if std::env::var_os("EAGER").is_some() {
             rectmesh::decomposition::Recosting::Eager
+        } else {
+            rectmesh::decomposition::Recosting::Lazy
         };
         let dparams = DecompositionParams {
             recosting,
@@ -101,7 +101,6 @@ fn main() {
         };
         let mut greedy = Greedy::new(&dinput, dparams);
         let setup = t3.elapsed().as_secs_f64();
-        let initial = greedy.recosted();
         let budget: Option<usize> = std::env::var("BUDGET").ok().and_then(|b| b.parse().ok());
         match budget {
             Some(budget) => {
@@ -113,7 +112,7 @@ fn main() {
         let counts = greedy.counts();
         let applied = counts.add + counts.delete + counts.relocate;
         println!(
-            "  decomposition ({recosting:?}) {:.3} s (candidates {:.3} s: {} candidates) | {} generators | applied add {} delete {} relocate {} | re-costed per applied operator {:.1} | E_v {} E_f {:.3} | peak RSS {:.0} MiB",
+            "  decomposition ({recosting:?}) {:.3} s (candidates {:.3} s: {} candidates) | {} generators | applied add {} delete {} relocate {} | exact re-costs per applied operator {:.1} (lower bounds {:.1}) | E_v {} E_f {:.3} | peak RSS {:.0} MiB",
             decomposition,
             setup,
             greedy.candidates().len(),
@@ -121,7 +120,8 @@ fn main() {
             counts.add,
             counts.delete,
             counts.relocate,
-            (greedy.recosted() - initial) as f64 / applied.max(1) as f64,
+            greedy.recosted_after_fill() as f64 / applied.max(1) as f64,
+            greedy.bounded_after_fill() as f64 / applied.max(1) as f64,
             greedy.coverage_energy(),
             greedy.conformity_energy(),
             peak_rss_mib().unwrap_or(f64::NAN),
