@@ -68,6 +68,11 @@ pub struct FloodScratch {
     pub(crate) second: EpochSet,
     pub(crate) vertices: EpochSet,
     pub(crate) second_vertices: EpochSet,
+    /// The covering set and vertices of a generator being removed, kept across floods.
+    pub(crate) removed_facets: EpochSet,
+    pub(crate) removed_vertices: EpochSet,
+    /// Per-vertex values attached to `removed_vertices` (grown on first use).
+    pub(crate) delta: Vec<f64>,
     stack: Vec<u32>,
 }
 
@@ -79,6 +84,9 @@ impl FloodScratch {
             second: EpochSet::new(facets),
             vertices: EpochSet::new(vertices),
             second_vertices: EpochSet::new(vertices),
+            removed_facets: EpochSet::new(facets),
+            removed_vertices: EpochSet::new(vertices),
+            delta: Vec::new(),
             stack: Vec::new(),
         }
     }

@@ -293,15 +293,16 @@ impl SetCache {
     }
 
     /// C and V₂ of candidate `c` (generator facet `g`): the same lists whether cached or not.
+    /// Cached sets are lent, not reference-counted, so that hot evaluations stay free of atomics.
     fn get(
         &self,
         input: &DecompositionInput<'_>,
         c: u32,
         g: u32,
         scratch: &mut FloodScratch,
-    ) -> Arc<CandidateSets> {
+    ) -> SetsRef<'_> {
         if let Some(sets) = self.sets[c as usize].get() {
-            return sets.clone();
+            return SetsRef::Cached(sets);
         }
         let sets = Arc::new(CandidateSets::compute(input, c, g, scratch));
         let size = sets.bytes();
@@ -310,7 +311,34 @@ impl SetCache {
         } else {
             self.held.fetch_sub(size, AtomicOrdering::Relaxed);
         }
-        sets
+        SetsRef::Computed(sets)
+    }
+}
+
+/// Candidate sets from [`SetCache::get`]: lent from the cache, or computed for the caller.
+enum SetsRef<'a> {
+    Cached(&'a Arc<CandidateSets>),
+    Computed(Arc<CandidateSets>),
+}
+
+impl SetsRef<'_> {
+    /// The sets as a shared handle (for a generator being placed).
+    fn into_arc(self) -> Arc<CandidateSets> {
+        match self {
+            SetsRef::Cached(sets) => sets.clone(),
+            SetsRef::Computed(sets) => sets,
+        }
+    }
+}
+
+impl std::ops::Deref for SetsRef<'_> {
+    type Target = CandidateSets;
+
+    fn deref(&self) -> &CandidateSets {
+        match self {
+            SetsRef::Cached(sets) => sets,
+            SetsRef::Computed(sets) => sets,
+        }
     }
 }
 
@@ -348,6 +376,8 @@ pub struct Greedy {
     params: DecompositionParams,
     candidates: Candidates,
     placed: Vec<bool>,
+    /// Number of placed generators.
+    placed_count: usize,
     /// C and V₂ of the placed generators.
     sets: Vec<Option<Arc<CandidateSets>>>,
     cache: SetCache,
@@ -474,6 +504,7 @@ impl Greedy {
         Greedy {
             params,
             placed: vec![false; nc],
+            placed_count: 0,
             sets: vec![None; nc],
             cache: SetCache::new(nc),
             coverage: vec![0; nf],
@@ -614,6 +645,52 @@ impl Greedy {
         }
     }
 
+    /// E_f(w) after removing `removed` and adding the candidate whose view of w is `view` (None
+    /// where w is not in V₂ of an added candidate), minus E_f(w) now.
+    fn vertex_change(&self, w: u32, removed: Option<u32>, view: Option<CornerView>) -> f64 {
+        let state = &self.vertex_state[w as usize];
+        let list = &state.cover;
+        let kept = |h: &&CornerView| Some(h.generator) != removed;
+        let mut pair_sum = state.pair_sum;
+        let mut n = list.len();
+        let removed_view = removed.and_then(|r| list.iter().find(|v| v.generator == r));
+        if let Some(rv) = removed_view {
+            pair_sum -= list
+                .iter()
+                .filter(kept)
+                .map(|h| pair_term(rv, h))
+                .sum::<f64>();
+            n -= 1;
+        }
+        if let Some(av) = &view {
+            pair_sum += list
+                .iter()
+                .filter(kept)
+                .map(|h| pair_term(av, h))
+                .sum::<f64>();
+            n += 1;
+        }
+        let lone = match n {
+            1 => view.or_else(|| list.iter().find(kept).copied()),
+            _ => None,
+        };
+        let zones = state.zones as i64 - removed_view.is_some_and(CornerView::in_zone) as i64
+            + view.is_some_and(|v| v.in_zone()) as i64;
+        // As `apply` does: with fewer than two generators or no zone left there are no pairs.
+        let pair_sum = if n >= 2 && zones > 0 { pair_sum } else { 0.0 };
+        self.params
+            .energy
+            .vertex_energy_from(n, pair_sum, lone.as_ref())
+            - state.energy
+    }
+
+    /// Whether no operator can change E_f(w) unless its added generator has a corner zone at w:
+    /// no covering generator has one, and the isolation rule does not count plain coverage.
+    fn zone_free(&self, w: u32) -> bool {
+        self.params.energy.isolation != Isolation::AllVertices
+            && self.vertex_state[w as usize].zones == 0
+    }
+
     /// The exact cost of a feasible operator, from the current state (read-only).
     pub fn evaluate(
         &self,
@@ -657,44 +734,8 @@ impl Greedy {
             (None, None) => {}
         }
 
-        let energy = &self.params.energy;
-        // E_f(w) after the operator minus before, given the added candidate's view of w (None
-        // where w is not in V₂ of the added candidate).
-        let eval = |w: u32, view: Option<CornerView>| {
-            let state = &self.vertex_state[w as usize];
-            let list = &state.cover;
-            let kept = |h: &&CornerView| Some(h.generator) != removed;
-            let mut pair_sum = state.pair_sum;
-            let mut n = list.len();
-            let removed_view = removed.and_then(|r| list.iter().find(|v| v.generator == r));
-            if let Some(rv) = removed_view {
-                pair_sum -= list
-                    .iter()
-                    .filter(kept)
-                    .map(|h| pair_term(rv, h))
-                    .sum::<f64>();
-                n -= 1;
-            }
-            if let Some(av) = &view {
-                pair_sum += list
-                    .iter()
-                    .filter(kept)
-                    .map(|h| pair_term(av, h))
-                    .sum::<f64>();
-                n += 1;
-            }
-            let lone = match n {
-                1 => view.or_else(|| list.iter().find(kept).copied()),
-                _ => None,
-            };
-            let zones = state.zones as i64 - removed_view.is_some_and(CornerView::in_zone) as i64
-                + view.is_some_and(|v| v.in_zone()) as i64;
-            // As `apply` does: with fewer than two generators or no zone left there are no pairs.
-            let pair_sum = if n >= 2 && zones > 0 { pair_sum } else { 0.0 };
-            energy.vertex_energy_from(n, pair_sum, lone.as_ref()) - state.energy
-        };
-        let skip_zone_free = energy.isolation != Isolation::AllVertices;
-        let zone_free = |w: u32| skip_zone_free && self.vertex_state[w as usize].zones == 0;
+        let eval = |w: u32, view: Option<CornerView>| self.vertex_change(w, removed, view);
+        let zone_free = |w: u32| self.zone_free(w);
         let mut conformity = 0.0;
         if let Some(a) = add {
             let relocation = rem.is_some();
@@ -737,6 +778,12 @@ impl Greedy {
         o: u32,
         scratch: &mut FloodScratch,
     ) -> f64 {
+        if self.placed_count == 0 {
+            // Nothing covered, E_f = 0 everywhere: ΔE_v = −|C| exactly and every ⌊w⌋ = 0, with no
+            // flood (the initial fill of the queue).
+            let bound = -(self.candidates.list[o as usize].covering_size as f64);
+            return bound - 1e-10 * (1.0 + bound.abs());
+        }
         let sets = self
             .cache
             .get(input, o, self.candidates.list[o as usize].facet, scratch);
@@ -754,6 +801,91 @@ impl Greedy {
         bound - 1e-10 * (1.0 + bound.abs())
     }
 
+    /// The exact cost of delete(g) for a placed g, and lower bounds of the costs of relocate(g → t)
+    /// for each target t, valid for α, κ ≥ 0.
+    ///
+    /// A relocation is the deletion followed by the addition of t to N_w \ {g}:
+    /// ΔE_f(g → t) = ΔE_f(delete g) + Σ_{w ∈ V₂(t)} [E_f(w; N_w \ {g} ∪ {t}) − E_f(w; N_w \ {g})], and
+    /// each term of the second sum is at least ⌊w⌋ of [`Greedy::add_bound`] taken in the state
+    /// without g. The deletion, exact, is evaluated once for all targets (its per-vertex changes
+    /// give E_f(w; N_w \ {g})); ΔE_v is exact. Slack as in [`Greedy::add_bound`].
+    pub fn relocation_bounds(
+        &self,
+        input: &DecompositionInput<'_>,
+        g: u32,
+        targets: &[u32],
+        scratch: &mut FloodScratch,
+    ) -> (Cost, Vec<f64>) {
+        let rem = self.sets[g as usize].clone().expect("placed");
+        // ΔE(delete g), in the order `evaluate` sums it, recording each vertex's change.
+        scratch.removed_facets.clear();
+        for &f in &rem.facets {
+            scratch.removed_facets.insert(f);
+        }
+        let coverage: i64 = rem
+            .facets
+            .iter()
+            .map(|&f| 3 - 2 * self.coverage[f as usize] as i64)
+            .sum();
+        scratch.removed_vertices.clear();
+        scratch.delta.resize(input.positions.len(), 0.0);
+        let mut conformity = 0.0;
+        for &w in &rem.vertices {
+            scratch.removed_vertices.insert(w);
+            let change = if self.zone_free(w) {
+                0.0
+            } else {
+                let change = self.vertex_change(w, Some(g), None);
+                conformity += change;
+                change
+            };
+            scratch.delta[w as usize] = change;
+        }
+        let deletion = Cost {
+            coverage,
+            conformity,
+        };
+        let alpha = self.params.energy.alpha;
+        let bounds = targets
+            .iter()
+            .map(|&t| {
+                let add = self
+                    .cache
+                    .get(input, t, self.candidates.list[t as usize].facet, scratch);
+                scratch.second.clear();
+                let mut coverage = 0i64;
+                for &f in &add.facets {
+                    scratch.second.insert(f);
+                    if !scratch.removed_facets.contains(f) {
+                        coverage += 2 * self.coverage[f as usize] as i64 - 1;
+                    }
+                }
+                for &f in &rem.facets {
+                    if !scratch.second.contains(f) {
+                        coverage += 3 - 2 * self.coverage[f as usize] as i64;
+                    }
+                }
+                let floor: f64 = add
+                    .vertices
+                    .iter()
+                    .map(|&w| {
+                        if scratch.removed_vertices.contains(w) {
+                            let state = &self.vertex_state[w as usize];
+                            let e = state.energy + scratch.delta[w as usize];
+                            let n = (state.cover.len() - 1) as f64;
+                            if n >= 2.0 { -2.0 * e / (n + 1.0) } else { -e }
+                        } else {
+                            self.add_floor[w as usize]
+                        }
+                    })
+                    .sum();
+                let bound = coverage as f64 + alpha * (conformity + floor);
+                bound - 1e-10 * (1.0 + bound.abs())
+            })
+            .collect();
+        (deletion, bounds)
+    }
+
     /// Whether lower bounds may stand in for exact costs.
     fn bounds_valid(&self) -> bool {
         self.params.recosting == Recosting::Lazy
@@ -762,56 +894,101 @@ impl Greedy {
     }
 
     /// Costs `ops` in parallel and pushes the feasible ones with the current version stamps:
-    /// exactly, or, where `bounds` allows and the mode does, additions with their lower bound.
+    /// exactly, or, where `bounds` allows and the mode does, additions and relocations with their
+    /// lower bounds (the relocations of one generator share its deletion's evaluation).
     fn recost(&mut self, input: &DecompositionInput<'_>, ops: &[Operator], bounds: bool) {
-        let this = &*self;
         let bounds = bounds && self.bounds_valid();
-        let costs: Vec<Option<(f64, bool)>> = ops
-            .par_chunks(32)
+        // Work items: one operator, or a placed generator with its deletion (if asked for, by
+        // index into `ops`) and relocations (index, target).
+        enum Work {
+            One(usize),
+            Group(u32, Option<usize>, Vec<(usize, u32)>),
+        }
+        let mut work = Vec::new();
+        let mut group_of: std::collections::HashMap<u32, usize> = Default::default();
+        for (i, &op) in ops.iter().enumerate() {
+            if !self.feasible(op) {
+                continue;
+            }
+            let g = match op {
+                Operator::Delete(g) | Operator::Relocate(g, _) if bounds => g,
+                _ => {
+                    work.push(Work::One(i));
+                    continue;
+                }
+            };
+            let at = *group_of.entry(g).or_insert_with(|| {
+                work.push(Work::Group(g, None, Vec::new()));
+                work.len() - 1
+            });
+            if let Work::Group(_, delete, relocations) = &mut work[at] {
+                match op {
+                    Operator::Relocate(_, t) => relocations.push((i, t)),
+                    _ => *delete = Some(i),
+                }
+            }
+        }
+        let this = &*self;
+        let alpha = self.params.energy.alpha;
+        let costs: Vec<(usize, f64, bool)> = work
+            .par_chunks(8)
             .flat_map_iter(|chunk| {
                 let mut scratch = this.pool.take(input);
-                let costs: Vec<Option<(f64, bool)>> = chunk
-                    .iter()
-                    .map(|&op| {
-                        this.feasible(op).then(|| match op {
+                let mut costs = Vec::new();
+                for item in chunk {
+                    match item {
+                        Work::One(i) => costs.push(match ops[*i] {
                             Operator::Add(o) if bounds => {
-                                (this.add_bound(input, o, &mut scratch), false)
+                                (*i, this.add_bound(input, o, &mut scratch), false)
                             }
-                            _ => (
-                                this.evaluate(input, op, &mut scratch)
-                                    .total(this.params.energy.alpha),
+                            op => (
+                                *i,
+                                this.evaluate(input, op, &mut scratch).total(alpha),
                                 true,
                             ),
-                        })
-                    })
-                    .collect();
+                        }),
+                        Work::Group(g, delete, relocations) => {
+                            let targets: Vec<u32> = relocations.iter().map(|&(_, t)| t).collect();
+                            let (deletion, keys) =
+                                this.relocation_bounds(input, *g, &targets, &mut scratch);
+                            if let Some(i) = delete {
+                                costs.push((*i, deletion.total(alpha), true));
+                            }
+                            costs.extend(
+                                relocations
+                                    .iter()
+                                    .zip(keys)
+                                    .map(|(&(i, _), k)| (i, k, false)),
+                            );
+                        }
+                    }
+                }
                 this.pool.give_back(scratch);
                 costs
             })
             .collect();
-        for (&op, cost) in ops.iter().zip(costs) {
-            if let Some((key, exact)) = cost {
-                if exact {
-                    self.recosted += 1;
-                } else {
-                    self.bounded += 1;
-                }
-                let (a, b) = op.ids();
-                let versions = (
-                    self.version[a as usize],
-                    if b == u32::MAX {
-                        0
-                    } else {
-                        self.version[b as usize]
-                    },
-                );
-                self.heap.push(Entry {
-                    key,
-                    op,
-                    versions,
-                    exact,
-                });
+        for (i, key, exact) in costs {
+            let op = ops[i];
+            if exact {
+                self.recosted += 1;
+            } else {
+                self.bounded += 1;
             }
+            let (a, b) = op.ids();
+            let versions = (
+                self.version[a as usize],
+                if b == u32::MAX {
+                    0
+                } else {
+                    self.version[b as usize]
+                },
+            );
+            self.heap.push(Entry {
+                key,
+                op,
+                versions,
+                exact,
+            });
         }
     }
 
@@ -838,6 +1015,7 @@ impl Greedy {
         if let Some(r) = removed {
             let sets = self.sets[r as usize].take().expect("placed");
             self.placed[r as usize] = false;
+            self.placed_count -= 1;
             for &f in &sets.facets {
                 let v = &mut self.coverage[f as usize];
                 self.coverage_energy = self.coverage_energy + 3 - 2 * *v as u64;
@@ -867,7 +1045,7 @@ impl Greedy {
         }
         if let Some(a) = added {
             let g = self.candidates.list[a as usize].facet;
-            let sets = self.cache.get(input, a, g, scratch);
+            let sets = self.cache.get(input, a, g, scratch).into_arc();
             for &f in &sets.facets {
                 let v = &mut self.coverage[f as usize];
                 self.coverage_energy = self.coverage_energy + 2 * *v as u64 - 1;
@@ -888,6 +1066,7 @@ impl Greedy {
             change.facets.extend_from_slice(&sets.facets);
             change.vertices.extend_from_slice(&sets.vertices);
             self.placed[a as usize] = true;
+            self.placed_count += 1;
             self.sets[a as usize] = Some(sets);
         }
         change.facets.sort_unstable();
@@ -951,7 +1130,7 @@ impl Greedy {
                     .iter()
                     .map(|&o| {
                         let sets = match &this.sets[o as usize] {
-                            Some(sets) => sets.clone(),
+                            Some(sets) => SetsRef::Cached(sets),
                             None => this.cache.get(
                                 input,
                                 o,
