@@ -109,6 +109,16 @@ impl Band {
     }
 }
 
+/// A segment `a b` in the rotated frame, with the parameters `t` along it at which it strictly
+/// crosses the vertical axis (`tx`) and the horizontal axis (`ty`).
+#[derive(Clone, Copy, Debug)]
+struct Rotated {
+    a: DVec2,
+    b: DVec2,
+    tx: Option<f64>,
+    ty: Option<f64>,
+}
+
 /// The best rectangle found in the rotated frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct Solution {
@@ -122,6 +132,8 @@ pub(crate) struct Solution {
 /// Reusable buffers for [`best_at`], so that an orientation search allocates once.
 #[derive(Debug)]
 pub(crate) struct Workspace {
+    /// The segments in the rotated frame, with their axis crossings.
+    rotated: Vec<Rotated>,
     /// Quadrants: up-left, up-right, down-left, down-right.
     pieces: [Vec<Piece>; 4],
     envelopes: [Vec<Lin>; 4],
@@ -135,6 +147,7 @@ impl Workspace {
     pub(crate) fn new(n: usize) -> Self {
         let quadrant = n / 2 + 4;
         Self {
+            rotated: Vec::with_capacity(n),
             pieces: std::array::from_fn(|_| Vec::with_capacity(quadrant)),
             envelopes: std::array::from_fn(|_| Vec::with_capacity(quadrant)),
             ramps: Vec::with_capacity(8),
@@ -154,13 +167,9 @@ pub(crate) fn best_at(
     sin: f64,
     at_least: f64,
 ) -> Option<Solution> {
-    // Steps 1–3 in one pass: rotate by −θ, find the axis extents, and split every segment where it
-    // crosses an axis, so that each piece lies in one quadrant. Pieces are not clipped to the extent
-    // box: parts beyond it are dominated by the box itself (the envelopes start at its sides and
-    // stop at its top), which saves the clipping divisions.
-    for p in &mut ws.pieces {
-        p.clear();
-    }
+    // Steps 1–2: rotate by −θ, note where each segment crosses an axis and find the axis extents.
+    // The rotated segments are kept for step 3.
+    ws.rotated.clear();
     let (mut y_top, mut y_bot) = (f64::INFINITY, f64::NEG_INFINITY);
     let (mut x_right, mut x_left) = (f64::INFINITY, f64::NEG_INFINITY);
     for s in rel {
@@ -187,29 +196,7 @@ pub(crate) fn best_at(
         if through_q {
             return None; // no rectangle of positive area has q on both sides of the segment
         }
-        let on_x = |t: f64| DVec2::new(0.0, a.y + d.y * t);
-        let on_y = |t: f64| DVec2::new(a.x + d.x * t, 0.0);
-        match (tx, ty) {
-            (None, None) => add_piece(&mut ws.pieces, a, b),
-            (Some(t), None) => {
-                add_piece(&mut ws.pieces, a, on_x(t));
-                add_piece(&mut ws.pieces, on_x(t), b);
-            }
-            (None, Some(t)) => {
-                add_piece(&mut ws.pieces, a, on_y(t));
-                add_piece(&mut ws.pieces, on_y(t), b);
-            }
-            (Some(tx), Some(ty)) => {
-                let (m1, m2) = if tx <= ty {
-                    (on_x(tx), on_y(ty))
-                } else {
-                    (on_y(ty), on_x(tx))
-                };
-                add_piece(&mut ws.pieces, a, m1);
-                add_piece(&mut ws.pieces, m1, m2);
-                add_piece(&mut ws.pieces, m2, b);
-            }
-        }
+        ws.rotated.push(Rotated { a, b, tx, ty });
     }
     let bound = (y_top - y_bot) * (x_right - x_left);
     if !bound.is_finite() || bound < at_least {
@@ -218,12 +205,52 @@ pub(crate) fn best_at(
     let bases = [x_left, -x_right, x_left, -x_right];
     let heights = [y_top, y_top, -y_bot, -y_bot];
 
+    // Step 3: split every segment where it crosses an axis, so that each piece lies in one
+    // quadrant, and keep the pieces that can constrain a rectangle in the extent box
+    // (`Quadrants::add`). Pieces are not clipped to the box: parts beyond it are dominated by the
+    // box itself (the envelopes start at its sides and stop at its top), which saves the clipping
+    // divisions. Segments wholly beyond one side of the box (see [`beyond`]) are skipped.
+    let mut quadrants = Quadrants {
+        pieces: &mut ws.pieces,
+        bases,
+        heights,
+    };
+    quadrants.clear();
+    for &Rotated { a, b, tx, ty } in &ws.rotated {
+        if beyond(a, b, [x_left, x_right, y_bot, y_top]) {
+            continue;
+        }
+        let d = b - a;
+        let on_x = |t: f64| DVec2::new(0.0, a.y + d.y * t);
+        let on_y = |t: f64| DVec2::new(a.x + d.x * t, 0.0);
+        match (tx, ty) {
+            (None, None) => quadrants.add(a, b),
+            (Some(t), None) => {
+                quadrants.add(a, on_x(t));
+                quadrants.add(on_x(t), b);
+            }
+            (None, Some(t)) => {
+                quadrants.add(a, on_y(t));
+                quadrants.add(on_y(t), b);
+            }
+            (Some(tx), Some(ty)) => {
+                let (m1, m2) = if tx <= ty {
+                    (on_x(tx), on_y(ty))
+                } else {
+                    (on_y(ty), on_x(tx))
+                };
+                quadrants.add(a, m1);
+                quadrants.add(m1, m2);
+                quadrants.add(m2, b);
+            }
+        }
+    }
+
     // Step 4: the running-maximum envelopes (exact steps and ramps), one half at a time. A half
     // bounds the area by `max (h1 + other half's height)·(width at the band start)`, which prunes
     // the direction before the other half is built.
     for (half, [left, right]) in [[0, 1], [2, 3]].into_iter().enumerate() {
         for k in [left, right] {
-            finish_pieces(&mut ws.pieces[k], bases[k], heights[k]);
             ws.pieces[k].sort_unstable_by(|p, r| p.lo.total_cmp(&r.lo));
             build_envelope(
                 &ws.pieces[k],
@@ -260,6 +287,19 @@ fn crosses(u0: f64, u1: f64) -> bool {
     (u0 < 0.0 && u1 > 0.0) || (u0 > 0.0 && u1 < 0.0)
 }
 
+/// Whether the rotated segment `a b` lies wholly beyond one side of the box
+/// `[x_left, x_right] × [y_bot, y_top]` (on the side or outside it). Then every piece it yields is
+/// dropped by [`Quadrants::add`]: the piece's points are `a`, `b` and the segment's axis crossings,
+/// and a crossing of the other axis is beyond the side too, because the extents are the nearest
+/// crossings (e.g. a segment with `a.y, b.y ≥ y_top` crossing `x = 0` does so at a height
+/// `≥ y_top`). Skipping it is therefore exact.
+fn beyond(a: DVec2, b: DVec2, [x_left, x_right, y_bot, y_top]: [f64; 4]) -> bool {
+    (a.y >= y_top && b.y >= y_top)
+        || (a.y <= y_bot && b.y <= y_bot)
+        || (a.x <= x_left && b.x <= x_left)
+        || (a.x >= x_right && b.x >= x_right)
+}
+
 /// Tightens the extents along one axis with an obstacle spanning `[v_min, v_max]` on it: a strict
 /// crossing (`v_min = v_max`), or a segment lying on the axis, which acts as a crossing at its end
 /// nearest to q (conservative). Returns `false` when the obstacle contains q.
@@ -274,52 +314,63 @@ fn extend(v_min: f64, v_max: f64, pos: &mut f64, neg: &mut f64) -> bool {
     true
 }
 
-/// Files the piece `p r` (which crosses no axis) into its quadrant, or into both neighbouring
-/// quadrants when it lies on an axis (conservative).
-fn add_piece(pieces: &mut [Vec<Piece>; 4], p: DVec2, r: DVec2) {
-    let (side, level) = (p.x + r.x, p.y + r.y);
-    let quadrants = [
-        level >= 0.0 && side <= 0.0,
-        level >= 0.0 && side >= 0.0,
-        level <= 0.0 && side <= 0.0,
-        level <= 0.0 && side >= 0.0,
-    ];
-    for (k, keep) in quadrants.into_iter().enumerate() {
-        if !keep {
-            continue;
-        }
-        let (hs, gs) = (
-            if k < 2 { 1.0 } else { -1.0 },
-            if k % 2 == 0 { 1.0 } else { -1.0 },
-        );
-        // Rounding may leave an end a hair across an axis: clamp into the quadrant.
-        let (hp, gp) = ((hs * p.y).max(0.0), (gs * p.x).min(0.0));
-        let (hr, gr) = ((hs * r.y).max(0.0), (gs * r.x).min(0.0));
-        let (lo, g_lo, hi, g_hi) = if hp <= hr {
-            (hp, gp, hr, gr)
-        } else {
-            (hr, gr, hp, gp)
-        };
-        pieces[k].push(Piece { lo, hi, g_lo, g_hi });
-    }
+/// The pieces of the four quadrants, with the extent box they are filed against.
+struct Quadrants<'a> {
+    pieces: &'a mut [Vec<Piece>; 4],
+    /// Per quadrant, the mirrored abscissa of the box side (`X_left`, `−X_right`) ...
+    bases: [f64; 4],
+    /// ... and the distance of the box top or bottom from the horizontal axis.
+    heights: [f64; 4],
 }
 
-/// Drops the pieces of a quadrant that cannot constrain a rectangle in the extent box (starting at
-/// or above its top, or lying beyond its side), and turns pieces too short in `h` to carry a ramp
-/// into a step at their highest value (conservative).
-fn finish_pieces(pieces: &mut Vec<Piece>, base: f64, height: f64) {
-    pieces.retain_mut(|p| {
-        if p.lo >= height || p.g_lo.max(p.g_hi) <= base {
-            return false;
+impl Quadrants<'_> {
+    fn clear(&mut self) {
+        for p in self.pieces.iter_mut() {
+            p.clear();
         }
-        if p.g_hi > p.g_lo && p.hi - p.lo <= RAMP_MIN_SPAN * height {
-            p.g_lo = p.g_hi;
-        } else if p.hi <= p.lo {
-            let g = p.g_lo.max(p.g_hi);
-            (p.g_lo, p.g_hi) = (g, g);
+    }
+
+    /// Files the piece `p r` (which crosses no axis) into its quadrant, or into both neighbouring
+    /// quadrants when it lies on an axis (conservative). A piece that cannot constrain a rectangle
+    /// in the extent box (starting at or above its top, or lying beyond its side) is dropped, and a
+    /// piece too short in `h` to carry a ramp becomes a step at its highest value (conservative).
+    fn add(&mut self, p: DVec2, r: DVec2) {
+        let (side, level) = (p.x + r.x, p.y + r.y);
+        let quadrants = [
+            level >= 0.0 && side <= 0.0,
+            level >= 0.0 && side >= 0.0,
+            level <= 0.0 && side <= 0.0,
+            level <= 0.0 && side >= 0.0,
+        ];
+        for (k, keep) in quadrants.into_iter().enumerate() {
+            if !keep {
+                continue;
+            }
+            let (hs, gs) = (
+                if k < 2 { 1.0 } else { -1.0 },
+                if k % 2 == 0 { 1.0 } else { -1.0 },
+            );
+            // Rounding may leave an end a hair across an axis: clamp into the quadrant.
+            let (hp, gp) = ((hs * p.y).max(0.0), (gs * p.x).min(0.0));
+            let (hr, gr) = ((hs * r.y).max(0.0), (gs * r.x).min(0.0));
+            let (lo, mut g_lo, hi, mut g_hi) = if hp <= hr {
+                (hp, gp, hr, gr)
+            } else {
+                (hr, gr, hp, gp)
+            };
+            let (base, height) = (self.bases[k], self.heights[k]);
+            if lo >= height || g_lo.max(g_hi) <= base {
+                continue;
+            }
+            if g_hi > g_lo && hi - lo <= RAMP_MIN_SPAN * height {
+                g_lo = g_hi;
+            } else if hi <= lo {
+                let g = g_lo.max(g_hi);
+                (g_lo, g_hi) = (g, g);
+            }
+            self.pieces[k].push(Piece { lo, hi, g_lo, g_hi });
         }
-        true
-    });
+    }
 }
 
 /// Builds the running maximum `F(h) = max(base, sup{g : h(piece point) < h})` on `(0, height]` as a
