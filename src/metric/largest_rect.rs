@@ -124,13 +124,25 @@ fn orientation_gap(a: f64, b: f64) -> f64 {
 }
 
 fn relative(segments: &[Segment2], q: DVec2) -> Vec<Segment2> {
-    segments
-        .iter()
-        .map(|s| Segment2 {
-            a: s.a - q,
-            b: s.b - q,
-        })
-        .collect()
+    let mut rel = Vec::with_capacity(segments.len());
+    relative_into(segments, q, &mut rel);
+    rel
+}
+
+/// The segments relative to q, into a reused buffer.
+fn relative_into(segments: &[Segment2], q: DVec2, rel: &mut Vec<Segment2>) {
+    rel.clear();
+    rel.extend(segments.iter().map(|s| Segment2 {
+        a: s.a - q,
+        b: s.b - q,
+    }));
+}
+
+thread_local! {
+    /// Per-thread buffers of [`largest_rect`] (the relative segments and the kernel's workspace), so
+    /// that the orientation searches of a metric computation allocate only while the buffers grow.
+    static SEARCH_BUFFERS: std::cell::RefCell<(Vec<Segment2>, Workspace)> =
+        std::cell::RefCell::new((Vec::new(), Workspace::new(0)));
 }
 
 /// Evaluates one direction; `theta` must already be normalised.
@@ -214,7 +226,7 @@ fn better(a: &Candidate, b: &Candidate) -> bool {
 
 /// State of one orientation search.
 struct Search<'a> {
-    ws: Workspace,
+    ws: &'a mut Workspace,
     rel: &'a [Segment2],
     q: DVec2,
     /// Best distinct candidates (pairwise further apart than `separation`), best first.
@@ -235,7 +247,7 @@ impl Search<'_> {
 
     fn evaluate(&mut self, theta: f64, at_least: f64) -> Option<Candidate> {
         let theta = normalise(theta);
-        let rect = evaluate(&mut self.ws, self.rel, self.q, theta, at_least)?;
+        let rect = evaluate(self.ws, self.rel, self.q, theta, at_least)?;
         let c = Candidate { theta, rect };
         self.note(c);
         Some(c)
@@ -297,11 +309,23 @@ impl Search<'_> {
 ///
 /// Ties are broken by the smaller θ, then the smaller centre coordinates.
 pub fn largest_rect(segments: &[Segment2], q: DVec2, params: &RectSearch) -> Option<OrientedRect> {
-    let rel = relative(segments, q);
+    SEARCH_BUFFERS.with_borrow_mut(|(rel, ws)| {
+        relative_into(segments, q, rel);
+        search_orientations(rel, q, params, ws)
+    })
+}
+
+/// [`largest_rect`] on the segments `rel`, already relative to q.
+fn search_orientations(
+    rel: &[Segment2],
+    q: DVec2,
+    params: &RectSearch,
+    ws: &mut Workspace,
+) -> Option<OrientedRect> {
     let spacing = FRAC_PI_2 / params.coarse_directions.max(1) as f64;
     let mut search = Search {
-        ws: Workspace::new(rel.len()),
-        rel: &rel,
+        ws,
+        rel,
         q,
         top: Vec::with_capacity(params.refined_candidates.max(1) + 1),
         keep: params.refined_candidates.max(1),
@@ -310,9 +334,9 @@ pub fn largest_rect(segments: &[Segment2], q: DVec2, params: &RectSearch) -> Opt
 
     let mut tried: Vec<f64> =
         Vec::with_capacity(params.coarse_directions + params.edge_directions + 1);
-    let seeds = principal_axis(&rel)
+    let seeds = principal_axis(rel)
         .into_iter()
-        .chain(longest_directions(&rel, params.edge_directions))
+        .chain(longest_directions(rel, params.edge_directions))
         .chain((0..params.coarse_directions).map(|k| k as f64 * spacing));
     for theta in seeds {
         let theta = normalise(theta);
