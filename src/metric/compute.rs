@@ -553,10 +553,26 @@ fn covering_set_corners(
     let neighbors = &input.hot.neighbors[..];
     let (uu, vv) = (metric.u.length_squared(), metric.v.length_squared());
     let (center, u, v) = (metric.center, metric.u, metric.v);
+    let (inv_uu, inv_vv) = (1.0 / uu, 1.0 / vv);
+    // Multiplying by the rounded reciprocals gives s and t within a relative 3·2⁻⁵³ of the
+    // divisions (for normal reciprocals), so outside a band of 1e-12 around 1 the comparison is
+    // decided without dividing; inside the band, and for degenerate u or v, the exact expression is
+    // evaluated. NaN patterns agree: with a normal reciprocal, a quotient is NaN iff its dot is.
+    let reciprocal = inv_uu.is_normal() && inv_vv.is_normal();
     // d∞(p, Γ) ≤ 1, as `FacetMetric::linf`.
     let covered = |p: DVec3| {
         let d = p - center;
-        (d.dot(u) / uu).abs().max((d.dot(v) / vv).abs()) <= 1.0
+        let (du, dv) = (d.dot(u), d.dot(v));
+        if reciprocal {
+            let m = (du * inv_uu).abs().max((dv * inv_vv).abs());
+            if m < 1.0 - 1e-12 {
+                return true;
+            }
+            if m > 1.0 + 1e-12 {
+                return false;
+            }
+        }
+        (du / uu).abs().max((dv / vv).abs()) <= 1.0
     };
     let targets = metric.corner_points();
     let mut best = [(f64::INFINITY, f64::INFINITY, u32::MAX); 4];
@@ -568,7 +584,6 @@ fn covering_set_corners(
     // computed d∞. A vertex whose bound exceeds a corner's best d∞ cannot win that corner (the
     // order compares d∞ first), so skipping its exact evaluation changes nothing. NaN or infinite
     // bounds never skip.
-    let (inv_uu, inv_vv) = (1.0 / uu, 1.0 / vv);
     let norm1 = |x: DVec3| x.abs().element_sum();
     let inv_v = 1.0 / vv.sqrt();
     // The u·v terms are ≲ 1e-16·max(1, ‖u‖/‖v‖), hence the aspect term.
