@@ -4,6 +4,9 @@
 //! time of each stage at ε = 15° and the process's peak resident memory. Meshes default to `amo.off`
 //! and `rocker-arm.obj` in `RECTMESH_MESHES` (or `../shared/meshes`).
 //!
+//! The metric digest line hashes every bit of the computed metrics (including the corner vertices):
+//! exact speed-ups must leave it unchanged.
+//!
 //! Environment: `NO_GREEDY=1` stops after the metric; `LAZY=1` uses the experimental lazy re-costing;
 //! `BUDGET=N` stops the greedy after N applied operators (so the meshing stage can be timed on meshes
 //! whose decomposition does not converge quickly; the figures then describe an unconverged placement).
@@ -82,7 +85,10 @@ fn main() {
             peak_rss_mib().unwrap_or(f64::NAN),
         );
         let mean_area: f64 = metrics.iter().map(|m| m.area()).sum::<f64>() / metrics.len() as f64;
-        println!("  mean rectangle area {mean_area:.6e}");
+        println!(
+            "  mean rectangle area {mean_area:.6e} | metric digest {:016x}",
+            metric_digest(&metrics)
+        );
         if std::env::var_os("NO_GREEDY").is_some() {
             continue;
         }
@@ -131,6 +137,24 @@ fn main() {
         }
         bench_meshing(&path, mesh, &geometry, &dinput, &greedy.generators());
     }
+}
+
+/// A hash of every bit of the metrics (Γ, u, v, n̄ and the corner vertices), for checking that a
+/// speed-up leaves the results bit-identical.
+fn metric_digest(metrics: &[FacetMetric]) -> u64 {
+    use std::hash::{DefaultHasher, Hasher};
+    let mut h = DefaultHasher::new();
+    for m in metrics {
+        for x in [m.center, m.u, m.v, m.normal] {
+            for c in x.to_array() {
+                h.write_u64(c.to_bits());
+            }
+        }
+        for c in m.corners {
+            h.write_u32(c);
+        }
+    }
+    h.finish()
 }
 
 /// Times the meshing stage (issue 4's part of the whole job): partition, extraction, collapse, the
