@@ -476,3 +476,51 @@ fn set_alpha_and_warm_start_keep_the_invariants() {
     warm.run(&input);
     assert_exact_and_locally_optimal(&warm, &input);
 }
+
+/// The candidate ε-net keeps far fewer candidates on a smooth surface, maps every facet to a kept
+/// candidate whose covering set holds it, still finds the box's six faces, and the greedy over it
+/// keeps its invariants.
+#[test]
+fn candidate_net_decimates_and_keeps_the_invariants() {
+    use rectmesh::decomposition::{CandidateSelection, Candidates};
+    let net = CandidateSelection::Net {
+        metric_tolerance: 0.2,
+        normal_tolerance_deg: 5.0,
+    };
+    let p = prepared(shape(Shape::Ellipsoid, 32, 0.0), 25.0);
+    let input = p.input();
+    let all = Candidates::select(&input, CandidateSelection::All);
+    let kept = Candidates::select(&input, net);
+    assert!(
+        2 * kept.len() < all.len(),
+        "net {} vs all {}",
+        kept.len(),
+        all.len()
+    );
+    assert!(kept.list.windows(2).all(|w| w[0].facet < w[1].facet));
+    let mut scratch = FloodScratch::new(input.geometry.len(), input.positions.len());
+    let mut cov = Vec::new();
+    for (f, &c) in kept.of_facet.iter().enumerate() {
+        let g = kept.list[c as usize].facet;
+        covering_set(&input, g, &mut scratch, &mut cov);
+        assert!(
+            cov.contains(&(f as u32)),
+            "facet {f} outside C of its candidate {g}"
+        );
+        assert_eq!(kept.list[c as usize].covering_size as usize, cov.len());
+    }
+    let with_net = DecompositionParams {
+        candidates: net,
+        ..params(0.5)
+    };
+    let mut g = Greedy::new(&input, with_net);
+    g.run(&input);
+    assert_exact_and_locally_optimal(&g, &input);
+
+    let b = prepared(shape(Shape::Box, 6, 0.2), 15.0);
+    let input = b.input();
+    let mut g = Greedy::new(&input, with_net);
+    g.run(&input);
+    assert_eq!(g.generators().len(), 6);
+    assert_eq!(g.coverage_energy(), 0);
+}

@@ -163,6 +163,41 @@ pub fn vertex_cover(
     }
 }
 
+/// Which facets induce candidate generators.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum CandidateSelection {
+    /// Every facet, with facets whose metrics are bit-identical and which lie in each other's
+    /// covering set merged into one candidate (lossless; the paper's candidate set).
+    #[default]
+    All,
+    /// A metric ε-net (`notes/algorithm.md` §3.3), near-lossless and opt-in: facets are taken in
+    /// decreasing rectangle area (then increasing id); a facet that is not yet represented becomes
+    /// a candidate k and represents every unrepresented facet h of C(k) whose rectangle matches
+    /// k's: each corner Γ ± u ± v of either lies within `metric_tolerance` (L∞, in the other's
+    /// metric) of a corner of the other, and ∠(n̄_h, n̄_k) ≤ `normal_tolerance_deg`. On smooth
+    /// surfaces with large rectangles, where neighbouring facets have nearly the same metric,
+    /// this removes most candidates, and with them most of the decomposition's work.
+    Net {
+        /// τ_m, in metric units (the rectangle is 2 × 2). 0.2 in the notes.
+        metric_tolerance: f64,
+        /// τ_n in degrees.
+        normal_tolerance_deg: f64,
+    },
+}
+
+/// Whether rectangle `h` is within `tol` of rectangle `k` corner for corner (each corner of either
+/// within L∞ `tol`, in the other's metric, of some corner of the other) and their average normals
+/// are within `cos_normal` of each other.
+fn rectangles_match(k: &FacetMetric, h: &FacetMetric, tol: f64, cos_normal: f64) -> bool {
+    let near = |a: &FacetMetric, b: &FacetMetric| {
+        let corners = a.corner_points();
+        b.corner_points()
+            .iter()
+            .all(|&p| corners.iter().any(|&q| a.linf_between(q, p) <= tol))
+    };
+    k.normal.dot(h.normal) >= cos_normal && near(k, h) && near(h, k)
+}
+
 /// One candidate generator.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Candidate {
@@ -195,6 +230,20 @@ impl std::fmt::Debug for Candidates {
     }
 }
 
+/// The f32 bounding box of the vertices `v2` (rounded outward) and their reach
+/// max d∞(w, Γ) in the metric `m`.
+fn v2_bounds(input: &DecompositionInput<'_>, m: &FacetMetric, v2: &[u32]) -> (Aabb, f64) {
+    let (mut lo, mut hi) = (DVec3::INFINITY, DVec3::NEG_INFINITY);
+    let mut reach = 0.0f64;
+    for &v in v2 {
+        let p = input.positions[v as usize];
+        lo = lo.min(p);
+        hi = hi.max(p);
+        reach = reach.max(m.linf(p));
+    }
+    (outward_aabb(lo, hi), reach)
+}
+
 /// Rounds an f64 box outward to the nearest enclosing f32 box, so f32 overlap tests never miss.
 fn outward_aabb(lo: DVec3, hi: DVec3) -> Aabb {
     let down = |x: f64| {
@@ -212,6 +261,103 @@ fn outward_aabb(lo: DVec3, hi: DVec3) -> Aabb {
 }
 
 impl Candidates {
+    /// Builds the candidates that `selection` asks for.
+    pub fn select(input: &DecompositionInput<'_>, selection: CandidateSelection) -> Self {
+        match selection {
+            CandidateSelection::All => Candidates::new(input),
+            CandidateSelection::Net {
+                metric_tolerance,
+                normal_tolerance_deg,
+            } => Candidates::net(
+                input,
+                metric_tolerance,
+                normal_tolerance_deg.to_radians().cos(),
+            ),
+        }
+    }
+
+    /// The metric ε-net of [`CandidateSelection::Net`]: one covering flood per kept candidate
+    /// (sequential, as each depends on what earlier ones represent), then their V₂ bounds in
+    /// parallel.
+    fn net(input: &DecompositionInput<'_>, tol: f64, cos_normal: f64) -> Self {
+        let n = input.geometry.len();
+        let nv = input.positions.len();
+        let mut order: Vec<u32> = (0..n as u32).collect();
+        order.sort_by(|&a, &b| {
+            let (ma, mb) = (&input.metrics[a as usize], &input.metrics[b as usize]);
+            mb.area().total_cmp(&ma.area()).then(a.cmp(&b))
+        });
+        let mut represented = vec![u32::MAX; n];
+        let mut kept: Vec<(u32, u32)> = Vec::new();
+        let mut scratch = FloodScratch::new(n, nv);
+        let mut cov = Vec::new();
+        for f in order {
+            if represented[f as usize] != u32::MAX {
+                continue;
+            }
+            let c = kept.len() as u32;
+            let mine = &input.metrics[f as usize];
+            covering_set(input, f, &mut scratch, &mut cov);
+            represented[f as usize] = c;
+            for &h in &cov {
+                if represented[h as usize] == u32::MAX
+                    && rectangles_match(mine, &input.metrics[h as usize], tol, cos_normal)
+                {
+                    represented[h as usize] = c;
+                }
+            }
+            kept.push((f, cov.len() as u32));
+        }
+        // Candidates in increasing generator-facet order, as `new` lists them.
+        let mut by_facet: Vec<u32> = (0..kept.len() as u32).collect();
+        by_facet.sort_by_key(|&c| kept[c as usize].0);
+        let mut index = vec![0u32; kept.len()];
+        for (i, &c) in by_facet.iter().enumerate() {
+            index[c as usize] = i as u32;
+        }
+        let list: Vec<Candidate> = by_facet
+            .iter()
+            .map(|&c| Candidate {
+                facet: kept[c as usize].0,
+                covering_size: kept[c as usize].1,
+            })
+            .collect();
+        let of_facet = represented.iter().map(|&c| index[c as usize]).collect();
+        let (bounds, reach): (Vec<Aabb>, Vec<f64>) = list
+            .par_iter()
+            .map_init(
+                || (FloodScratch::new(n, nv), Vec::new(), Vec::new()),
+                |(scratch, cov, verts), cand| {
+                    covering_set(input, cand.facet, scratch, cov);
+                    vertex_cover(input, cand.facet, cov, scratch, verts);
+                    v2_bounds(input, &input.metrics[cand.facet as usize], verts)
+                },
+            )
+            .unzip();
+        Candidates::assemble(list, of_facet, bounds, reach)
+    }
+
+    /// The candidates with a BVH over their V₂ bounds.
+    fn assemble(
+        list: Vec<Candidate>,
+        of_facet: Vec<u32>,
+        bounds: Vec<Aabb>,
+        reach: Vec<f64>,
+    ) -> Self {
+        let bvh = build_bvh2(
+            &bounds,
+            BvhBuildParams::fast_build(),
+            &mut Default::default(),
+        );
+        Candidates {
+            list,
+            of_facet,
+            bounds,
+            reach,
+            bvh,
+        }
+    }
+
     /// Builds the candidates of every facet (in parallel on the current rayon pool).
     pub fn new(input: &DecompositionInput<'_>) -> Self {
         let n = input.geometry.len();
@@ -235,15 +381,8 @@ impl Candidates {
                         return (rep, 0, Aabb::empty(), 0.0);
                     }
                     vertex_cover(input, g, cov, scratch, verts);
-                    let (mut lo, mut hi) = (DVec3::INFINITY, DVec3::NEG_INFINITY);
-                    let mut reach = 0.0f64;
-                    for &v in verts.iter() {
-                        let p = input.positions[v as usize];
-                        lo = lo.min(p);
-                        hi = hi.max(p);
-                        reach = reach.max(mine.linf(p));
-                    }
-                    (g, cov.len() as u32, outward_aabb(lo, hi), reach)
+                    let (aabb, reach) = v2_bounds(input, mine, verts);
+                    (g, cov.len() as u32, aabb, reach)
                 },
             )
             .collect();
@@ -267,18 +406,7 @@ impl Candidates {
             .iter()
             .map(|&(rep, ..)| index_of_facet[rep as usize])
             .collect();
-        let bvh = build_bvh2(
-            &bounds,
-            BvhBuildParams::fast_build(),
-            &mut Default::default(),
-        );
-        Candidates {
-            list,
-            of_facet,
-            bounds,
-            reach: reaches,
-            bvh,
-        }
+        Candidates::assemble(list, of_facet, bounds, reaches)
     }
 
     /// Candidates whose V₂ bounds overlap `query`, appended to `out` (unsorted, no duplicates).

@@ -12,7 +12,9 @@
 //! generators, and relocations onto dirty targets through the reverse target → sources map. Any
 //! other operator's cost depends only on coverage and vertex coverage the application did not touch.
 
-use super::candidates::{Candidates, DecompositionInput, FloodScratch, covering_set, vertex_cover};
+use super::candidates::{
+    CandidateSelection, Candidates, DecompositionInput, FloodScratch, covering_set, vertex_cover,
+};
 use super::energy::{
     CornerView, EnergyParams, Isolation, corner_and_weight, pair_term, vertex_energy,
 };
@@ -38,6 +40,8 @@ pub struct DecompositionParams {
     pub seed: u64,
     /// When dirty operators are re-costed. Default [`Recosting::Lazy`].
     pub recosting: Recosting,
+    /// Which facets induce candidates. Default [`CandidateSelection::All`].
+    pub candidates: CandidateSelection,
 }
 
 /// When the operators an application made dirty are re-costed.
@@ -65,7 +69,8 @@ impl Default for DecompositionParams {
             energy: EnergyParams::default(),
             relocate_fraction: 0.2,
             seed: 1,
-            recosting: Recosting::Eager,
+            recosting: Recosting::default(),
+            candidates: CandidateSelection::All,
         }
     }
 }
@@ -219,8 +224,12 @@ struct CandidateSets {
     vertices: Vec<u32>,
     /// `quadrant[i]`: the index of the corner χ_{w,g} seen from `vertices[i]`.
     quadrant: Vec<u8>,
-    /// `weight[i]` = Φ_g(χ_{w,g}, w)/ḡ at `vertices[i]`: > 0 exactly where w lies in a corner zone.
-    weight: Vec<f64>,
+    /// The indices i (increasing) of the vertices in a corner zone, where the weight
+    /// Φ_g(χ_{w,g}, w)/ḡ is > 0, and their weights; every other vertex has weight 0. Stored
+    /// sparsely: zones cover about a quarter of the 2-box, and V₂ lists are the decomposition's
+    /// largest memory.
+    zone_index: Vec<u32>,
+    zone_weight: Vec<f64>,
     /// The positions of the candidate's corner vertices, in [`FacetMetric::corners`] order.
     ///
     /// [`FacetMetric::corners`]: crate::metric::FacetMetric::corners
@@ -237,30 +246,40 @@ impl CandidateSets {
         covering_set(input, g, scratch, &mut sets.facets);
         vertex_cover(input, g, &sets.facets, scratch, &mut sets.vertices);
         let m = &input.metrics[g as usize];
-        (sets.quadrant, sets.weight) = sets
-            .vertices
-            .iter()
-            .map(|&w| {
-                let (q, weight) = corner_and_weight(input, m, w);
-                (q as u8, weight)
-            })
-            .unzip();
+        sets.quadrant = Vec::with_capacity(sets.vertices.len());
+        for (i, &w) in sets.vertices.iter().enumerate() {
+            let (q, weight) = corner_and_weight(input, m, w);
+            sets.quadrant.push(q as u8);
+            if weight > 0.0 {
+                sets.zone_index.push(i as u32);
+                sets.zone_weight.push(weight);
+            }
+        }
         sets.corners = m.corners.map(|v| input.positions[v as usize]);
         sets
     }
 
-    /// The candidate's view of `vertices[i]`, equal to [`CornerView::new`] for that vertex.
-    fn view(&self, i: usize) -> CornerView {
-        CornerView {
-            generator: self.id,
-            corner: self.corners[self.quadrant[i] as usize],
-            weight: self.weight[i],
-        }
+    /// Each vertex of V₂ with the candidate's view of it, equal to [`CornerView::new`] for that
+    /// vertex, in the order of `vertices`.
+    fn views(&self) -> impl Iterator<Item = (u32, CornerView)> + '_ {
+        let mut zone = self.zone_index.iter().zip(&self.zone_weight).peekable();
+        self.vertices.iter().enumerate().map(move |(i, &w)| {
+            let weight = match zone.next_if(|&(&at, _)| at as usize == i) {
+                Some((_, &weight)) => weight,
+                None => 0.0,
+            };
+            let view = CornerView {
+                generator: self.id,
+                corner: self.corners[self.quadrant[i] as usize],
+                weight,
+            };
+            (w, view)
+        })
     }
 
     /// Bytes held by the lists.
     fn bytes(&self) -> usize {
-        4 * self.facets.len() + 13 * self.vertices.len()
+        4 * self.facets.len() + 5 * self.vertices.len() + 12 * self.zone_index.len()
     }
 }
 
@@ -497,7 +516,7 @@ impl Greedy {
 
     /// Candidates of `input` and an empty generator set; the queue is empty.
     fn empty(input: &DecompositionInput<'_>, params: DecompositionParams) -> Self {
-        let candidates = Candidates::new(input);
+        let candidates = Candidates::select(input, params.candidates);
         let nc = candidates.len();
         let nf = input.geometry.len();
         let nv = input.positions.len();
@@ -742,12 +761,12 @@ impl Greedy {
             if relocation {
                 scratch.second_vertices.clear();
             }
-            for (i, &w) in a.vertices.iter().enumerate() {
+            for (w, view) in a.views() {
                 if relocation {
                     scratch.second_vertices.insert(w);
                 }
-                if a.weight[i] > 0.0 || !zone_free(w) {
-                    conformity += eval(w, Some(a.view(i)));
+                if view.in_zone() || !zone_free(w) {
+                    conformity += eval(w, Some(view));
                 }
             }
         }
@@ -1051,8 +1070,7 @@ impl Greedy {
                 self.coverage_energy = self.coverage_energy + 2 * *v as u64 - 1;
                 *v += 1;
             }
-            for (i, &w) in sets.vertices.iter().enumerate() {
-                let view = sets.view(i);
+            for (w, view) in sets.views() {
                 let state = &mut self.vertex_state[w as usize];
                 state.zones += view.in_zone() as u32;
                 state.pair_sum += state.cover.iter().map(|h| pair_term(&view, h)).sum::<f64>();

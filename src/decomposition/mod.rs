@@ -10,7 +10,7 @@ pub mod energy;
 pub mod greedy;
 pub mod orphans;
 
-pub use candidates::{Candidate, Candidates, DecompositionInput};
+pub use candidates::{Candidate, CandidateSelection, Candidates, DecompositionInput};
 pub use energy::{EnergyParams, Isolation};
 pub use greedy::{
     Change, Cost, DecompositionParams, Greedy, LogEntry, Operator, OperatorCounts, Recosting,

@@ -148,6 +148,11 @@ struct RemeshArgs {
         allow_negative_numbers = true
     )]
     relocate_fraction: f64,
+    /// Select candidate generators by a metric ε-net of tolerance TAU (metric units, e.g. 0.2)
+    /// instead of one per facet: near-lossless, much faster on smooth surfaces with large
+    /// rectangles (docs/decisions/0006-candidate-net.md).
+    #[arg(long, value_name = "TAU")]
+    candidate_net: Option<f64>,
     /// Write the energy log (one row per applied operator) as CSV here.
     #[arg(long, value_name = "FILE.csv")]
     energy_csv: Option<PathBuf>,

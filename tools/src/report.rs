@@ -132,6 +132,8 @@ pub struct ParamsReport {
     pub alpha: f64,
     pub seed: u64,
     pub relocate_fraction: f64,
+    /// τ_m of the candidate ε-net, null when every facet is a candidate.
+    pub candidate_net: Option<f64>,
     pub beta: f64,
 }
 

@@ -8,7 +8,9 @@ use crate::visuals::Visuals;
 use crate::{RemeshArgs, ShapeArgs, Until};
 use rectmesh::PolyMesh;
 use rectmesh::components::{FacetGeometry, FacetId};
-use rectmesh::decomposition::{DecompositionInput, DecompositionParams, EnergyParams};
+use rectmesh::decomposition::{
+    CandidateSelection, DecompositionInput, DecompositionParams, EnergyParams,
+};
 use rectmesh::io::{IntakeReport, LoadedMesh, MeshError, write_atomically, write_tri_mesh};
 use rectmesh::meshing::MeshingParams;
 use rectmesh::meshing::quality::{QualityParams, output_quality};
@@ -254,6 +256,12 @@ fn run_pipeline(run: RunInput) -> Result<RunOutcome, CliError> {
             alpha: run.decomposition.energy.alpha,
             seed: run.decomposition.seed,
             relocate_fraction: run.decomposition.relocate_fraction,
+            candidate_net: match run.decomposition.candidates {
+                CandidateSelection::All => None,
+                CandidateSelection::Net {
+                    metric_tolerance, ..
+                } => Some(metric_tolerance),
+            },
         },
         timings_s: Timings {
             load: run.load_seconds,
@@ -420,7 +428,20 @@ fn smoothing_of(enabled: bool, strength: f64) -> Result<Option<SmoothingParams>,
     }))
 }
 
-fn decomposition_of(alpha: f64, seed: u64, fraction: f64) -> Result<DecompositionParams, CliError> {
+fn decomposition_of(
+    alpha: f64,
+    seed: u64,
+    fraction: f64,
+    net: Option<f64>,
+    epsilon_deg: f64,
+) -> Result<DecompositionParams, CliError> {
+    if let Some(tau) = net
+        && !(tau.is_finite() && tau >= 0.0)
+    {
+        return Err(CliError::Usage(format!(
+            "--candidate-net must be a finite number ≥ 0, got {tau}"
+        )));
+    }
     if !(alpha.is_finite() && alpha >= 0.0) {
         return Err(CliError::Usage(format!(
             "--alpha must be a finite number ≥ 0, got {alpha}"
@@ -438,6 +459,12 @@ fn decomposition_of(alpha: f64, seed: u64, fraction: f64) -> Result<Decompositio
         },
         relocate_fraction: fraction,
         seed,
+        candidates: net.map_or(CandidateSelection::All, |metric_tolerance| {
+            CandidateSelection::Net {
+                metric_tolerance,
+                normal_tolerance_deg: epsilon_deg / 3.0,
+            }
+        }),
         ..DecompositionParams::default()
     })
 }
@@ -463,7 +490,13 @@ pub fn remesh(args: &RemeshArgs, quiet: bool) -> Result<(), CliError> {
     check_epsilon(args.epsilon)?;
     check_threads(args.threads)?;
     let smoothing = smoothing_of(args.smooth_normals, args.smooth_strength)?;
-    let decomposition = decomposition_of(args.alpha, args.seed, args.relocate_fraction)?;
+    let decomposition = decomposition_of(
+        args.alpha,
+        args.seed,
+        args.relocate_fraction,
+        args.candidate_net,
+        args.epsilon,
+    )?;
     if args.energy_csv.is_some() && args.until == Until::Metric {
         return Err(CliError::Usage(
             "--energy-csv needs --until decomposition".into(),

@@ -7,7 +7,8 @@
 //! The metric digest line hashes every bit of the computed metrics (including the corner vertices):
 //! exact speed-ups must leave it unchanged.
 //!
-//! Environment: `NO_GREEDY=1` stops after the metric; `EAGER=1` uses eager re-costing (the reference:
+//! Environment: `NO_GREEDY=1` stops after the metric; `NET=τ` selects candidates by the metric
+//! ε-net with metric tolerance τ (normal tolerance ε/3); `EAGER=1` uses eager re-costing (the reference:
 //! the same result as the default lazy re-costing, with every dirty operator evaluated exactly);
 //! `BUDGET=N` stops the greedy after N applied operators (so the meshing stage can be timed on meshes
 //! whose decomposition does not converge quickly; the figures then describe an unconverged placement).
@@ -101,8 +102,17 @@ fn main() {
         } else {
             rectmesh::decomposition::Recosting::Lazy
         };
+        // NET=τ_m selects candidates by the metric ε-net (normal tolerance ε/3).
+        let candidates = match std::env::var("NET").ok().and_then(|t| t.parse().ok()) {
+            Some(metric_tolerance) => rectmesh::decomposition::CandidateSelection::Net {
+                metric_tolerance,
+                normal_tolerance_deg: params.epsilon_deg / 3.0,
+            },
+            None => rectmesh::decomposition::CandidateSelection::All,
+        };
         let dparams = DecompositionParams {
             recosting,
+            candidates,
             ..DecompositionParams::default()
         };
         let mut greedy = Greedy::new(&dinput, dparams);
