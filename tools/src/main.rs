@@ -151,7 +151,7 @@ struct RemeshArgs {
     /// Select candidate generators by a metric ε-net of tolerance TAU (metric units, e.g. 0.2)
     /// instead of one per facet: near-lossless, much faster on smooth surfaces with large
     /// rectangles (docs/decisions/0006-candidate-net.md).
-    #[arg(long, value_name = "TAU")]
+    #[arg(long, value_name = "TAU", allow_negative_numbers = true)]
     candidate_net: Option<f64>,
     /// Write the energy log (one row per applied operator) as CSV here.
     #[arg(long, value_name = "FILE.csv")]

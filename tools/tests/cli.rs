@@ -269,6 +269,31 @@ fn decomposition_report_and_energy_log() {
     }
     let last = rows.last().unwrap();
     assert_eq!(last[3], "0", "E_v after the last step");
+    assert!(r["params"]["candidate_net"].is_null());
+    assert!(d["bounded_per_operator"].as_f64().unwrap() >= 0.0);
+
+    // The candidate ε-net: recorded in the report, still one generator per face.
+    let o = rectmesh(
+        &[
+            "remesh",
+            "box.obj",
+            "--until",
+            "decomposition",
+            "--candidate-net",
+            "0.2",
+            "--report",
+            "net.json",
+            "--quiet",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let r = read_json(&dir.path().join("net.json"));
+    assert_eq!(r["params"]["candidate_net"].as_f64(), Some(0.2));
+    assert_eq!(r["decomposition"]["generators"].as_u64(), Some(6));
+    assert!(
+        r["decomposition"]["candidates"].as_u64().unwrap() <= d["candidates"].as_u64().unwrap()
+    );
 }
 
 #[test]
@@ -302,6 +327,9 @@ fn energy_csv_needs_the_decomposition() {
         dir.path(),
     );
     assert_eq!(o.status.code(), Some(2));
+    let o = rectmesh(&["remesh", "b.obj", "--candidate-net", "-0.5"], dir.path());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--candidate-net"), "{}", stderr(&o));
 }
 
 fn read_json(path: &Path) -> serde_json::Value {
