@@ -283,11 +283,14 @@ impl CandidateSets {
     }
 }
 
-/// Bytes held by the candidate-set cache at most: beyond it sets are recomputed on demand, so
-/// memory stays bounded on surfaces where Σ(|C| + |V₂|) is large.
+/// Bytes of candidate sets the cache may hold between applications: beyond it the cache is
+/// emptied after the application's re-costing and refills with what the next ones touch (the
+/// greedy's working set moves with its front), so memory stays bounded on surfaces where
+/// Σ(|C| + |V₂|) is large.
 const CACHE_CAPACITY: usize = 1 << 28;
 
-/// Candidate sets computed once and reused by every later evaluation, up to [`CACHE_CAPACITY`].
+/// Candidate sets computed once and reused by later evaluations until the cache is emptied
+/// ([`CACHE_CAPACITY`]).
 #[derive(Debug, Default)]
 struct SetCache {
     sets: Vec<OnceLock<Arc<CandidateSets>>>,
@@ -324,13 +327,18 @@ impl SetCache {
             return SetsRef::Cached(sets);
         }
         let sets = Arc::new(CandidateSets::compute(input, c, g, scratch));
-        let size = sets.bytes();
-        if self.held.fetch_add(size, AtomicOrdering::Relaxed) + size <= CACHE_CAPACITY {
-            let _ = self.sets[c as usize].set(sets.clone());
-        } else {
-            self.held.fetch_sub(size, AtomicOrdering::Relaxed);
+        if self.sets[c as usize].set(sets.clone()).is_ok() {
+            self.held.fetch_add(sets.bytes(), AtomicOrdering::Relaxed);
         }
         SetsRef::Computed(sets)
+    }
+
+    /// Empties the cache if it holds more than [`CACHE_CAPACITY`] bytes.
+    fn trim(&mut self) {
+        if *self.held.get_mut() > CACHE_CAPACITY {
+            self.sets.iter_mut().for_each(|s| drop(s.take()));
+            *self.held.get_mut() = 0;
+        }
     }
 }
 
@@ -1198,6 +1206,7 @@ impl Greedy {
         let recosted_before = self.recosted;
         let mut scratch = std::mem::take(&mut self.scratch);
         while outcome.applied < budget && !self.converged {
+            self.cache.trim();
             let Some(entry) = self.heap.pop() else {
                 self.converged = true;
                 break;
