@@ -7,10 +7,12 @@
 //! energy change ΔE = ΔE_v + α·ΔE_f. The queue pops the cheapest operator (ties: delete, relocate,
 //! add, then ids); it is applied only if ΔE < −τ with τ = 10⁻⁹·max(1, E), else the run has
 //! converged. After an application the dirty set — every candidate whose V₂ bounds overlap the V₂
-//! bounds of the generators just removed or added (a BVH query) — is re-costed before the next pop
-//! (eager mode, the paper's semantics): toggles of dirty candidates, relocations from dirty placed
+//! bounds of the generators just removed or added (a BVH query), kept where its V₂ meets theirs —
+//! is re-costed before the next pop: toggles of dirty candidates, relocations from dirty placed
 //! generators, and relocations onto dirty targets through the reverse target → sources map. Any
 //! other operator's cost depends only on coverage and vertex coverage the application did not touch.
+//! Re-costing is exact (eager mode, the paper's semantics) or, by default, a lower bound that is
+//! replaced by the exact cost when it reaches the top ([`Recosting`]): the same operators either way.
 
 use super::candidates::{
     CandidateSelection, Candidates, DecompositionInput, FloodScratch, covering_set, vertex_cover,
