@@ -386,6 +386,21 @@ struct VertexState {
     energy: f64,
 }
 
+/// ⌊w⌋ of [`Greedy::add_bound`] at a vertex with E_f(w) = `energy` and n = `covering` generators:
+/// −2E_f/(n + 1) for n ≥ 2, −E_f otherwise.
+fn addition_floor(energy: f64, covering: usize) -> f64 {
+    if covering >= 2 {
+        -2.0 * energy / (covering as f64 + 1.0)
+    } else {
+        -energy
+    }
+}
+
+/// A lower bound lowered by a relative 10⁻¹⁰, which covers the rounding of the sums behind it.
+fn with_slack(bound: f64) -> f64 {
+    bound - 1e-10 * (1.0 + bound.abs())
+}
+
 /// Outcome of [`Greedy::step`].
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct StepOutcome {
@@ -674,6 +689,46 @@ impl Greedy {
         }
     }
 
+    /// ΔE_v of adding the candidate with sets `a`: Σ_{f ∈ C} (2v(f) − 1).
+    fn addition_coverage(&self, a: &CandidateSets) -> i64 {
+        a.facets
+            .iter()
+            .map(|&f| 2 * self.coverage[f as usize] as i64 - 1)
+            .sum()
+    }
+
+    /// ΔE_v of deleting the placed generator with sets `r`: Σ_{f ∈ C} (3 − 2v(f)).
+    fn deletion_coverage(&self, r: &CandidateSets) -> i64 {
+        r.facets
+            .iter()
+            .map(|&f| 3 - 2 * self.coverage[f as usize] as i64)
+            .sum()
+    }
+
+    /// ΔE_v of replacing the generator with sets `r` by the candidate with sets `a`: +(2v − 1) on
+    /// C(a) \ C(r), +(3 − 2v) on C(r) \ C(a). C(r) must be marked in `scratch.removed_facets`.
+    fn replacement_coverage(
+        &self,
+        r: &CandidateSets,
+        a: &CandidateSets,
+        scratch: &mut FloodScratch,
+    ) -> i64 {
+        let mut coverage = 0;
+        scratch.second.clear();
+        for &f in &a.facets {
+            scratch.second.insert(f);
+            if !scratch.removed_facets.contains(f) {
+                coverage += 2 * self.coverage[f as usize] as i64 - 1;
+            }
+        }
+        for &f in &r.facets {
+            if !scratch.second.contains(f) {
+                coverage += 3 - 2 * self.coverage[f as usize] as i64;
+            }
+        }
+        coverage
+    }
+
     /// E_f(w) after removing `removed` and adding the candidate whose view of w is `view` (None
     /// where w is not in V₂ of an added candidate), minus E_f(w) now.
     fn vertex_change(&self, w: u32, removed: Option<u32>, view: Option<CornerView>) -> f64 {
@@ -735,33 +790,18 @@ impl Greedy {
         let rem = removed.map(|r| self.sets[r as usize].as_deref().expect("placed"));
         let add = add.as_deref();
 
-        // ΔE_v: +(2v − 1) on C(added) \ C(removed), +(3 − 2v) on C(removed) \ C(added).
-        let mut coverage = 0i64;
-        let gain = |f: &u32| 2 * self.coverage[*f as usize] as i64 - 1;
-        let loss = |f: &u32| 3 - 2 * self.coverage[*f as usize] as i64;
-        match (rem, add) {
-            (None, Some(a)) => coverage = a.facets.iter().map(gain).sum(),
-            (Some(r), None) => coverage = r.facets.iter().map(loss).sum(),
+        let coverage = match (rem, add) {
+            (None, Some(a)) => self.addition_coverage(a),
+            (Some(r), None) => self.deletion_coverage(r),
             (Some(r), Some(a)) => {
-                scratch.facets.clear();
+                scratch.removed_facets.clear();
                 for &f in &r.facets {
-                    scratch.facets.insert(f);
+                    scratch.removed_facets.insert(f);
                 }
-                scratch.second.clear();
-                for f in &a.facets {
-                    scratch.second.insert(*f);
-                    if !scratch.facets.contains(*f) {
-                        coverage += gain(f);
-                    }
-                }
-                for f in &r.facets {
-                    if !scratch.second.contains(*f) {
-                        coverage += loss(f);
-                    }
-                }
+                self.replacement_coverage(r, a, scratch)
             }
-            (None, None) => {}
-        }
+            (None, None) => 0,
+        };
 
         let eval = |w: u32, view: Option<CornerView>| self.vertex_change(w, removed, view);
         let zone_free = |w: u32| self.zone_free(w);
@@ -810,24 +850,17 @@ impl Greedy {
         if self.placed_count == 0 {
             // Nothing covered, E_f = 0 everywhere: ΔE_v = −|C| exactly and every ⌊w⌋ = 0, with no
             // flood (the initial fill of the queue).
-            let bound = -(self.candidates.list[o as usize].covering_size as f64);
-            return bound - 1e-10 * (1.0 + bound.abs());
+            return with_slack(-(self.candidates.list[o as usize].covering_size as f64));
         }
         let sets = self
             .cache
             .get(input, o, self.candidates.list[o as usize].facet, scratch);
-        let coverage: i64 = sets
-            .facets
-            .iter()
-            .map(|&f| 2 * self.coverage[f as usize] as i64 - 1)
-            .sum();
         let floor: f64 = sets
             .vertices
             .iter()
             .map(|&w| self.add_floor[w as usize])
             .sum();
-        let bound = coverage as f64 + self.params.energy.alpha * floor;
-        bound - 1e-10 * (1.0 + bound.abs())
+        with_slack(self.addition_coverage(&sets) as f64 + self.params.energy.alpha * floor)
     }
 
     /// The exact cost of delete(g) for a placed g, and lower bounds of the costs of relocate(g → t)
@@ -851,11 +884,7 @@ impl Greedy {
         for &f in &rem.facets {
             scratch.removed_facets.insert(f);
         }
-        let coverage: i64 = rem
-            .facets
-            .iter()
-            .map(|&f| 3 - 2 * self.coverage[f as usize] as i64)
-            .sum();
+        let coverage = self.deletion_coverage(&rem);
         scratch.removed_vertices.clear();
         scratch.delta.resize(input.positions.len(), 0.0);
         let mut conformity = 0.0;
@@ -881,19 +910,7 @@ impl Greedy {
                 let add = self
                     .cache
                     .get(input, t, self.candidates.list[t as usize].facet, scratch);
-                scratch.second.clear();
-                let mut coverage = 0i64;
-                for &f in &add.facets {
-                    scratch.second.insert(f);
-                    if !scratch.removed_facets.contains(f) {
-                        coverage += 2 * self.coverage[f as usize] as i64 - 1;
-                    }
-                }
-                for &f in &rem.facets {
-                    if !scratch.second.contains(f) {
-                        coverage += 3 - 2 * self.coverage[f as usize] as i64;
-                    }
-                }
+                let coverage = self.replacement_coverage(&rem, &add, scratch);
                 let floor: f64 = add
                     .vertices
                     .iter()
@@ -901,15 +918,13 @@ impl Greedy {
                         if scratch.removed_vertices.contains(w) {
                             let state = &self.vertex_state[w as usize];
                             let e = state.energy + scratch.delta[w as usize];
-                            let n = (state.cover.len() - 1) as f64;
-                            if n >= 2.0 { -2.0 * e / (n + 1.0) } else { -e }
+                            addition_floor(e, state.cover.len() - 1)
                         } else {
                             self.add_floor[w as usize]
                         }
                     })
                     .sum();
-                let bound = coverage as f64 + alpha * (conformity + floor);
-                bound - 1e-10 * (1.0 + bound.abs())
+                with_slack(coverage as f64 + alpha * (conformity + floor))
             })
             .collect();
         (deletion, bounds)
@@ -1111,8 +1126,7 @@ impl Greedy {
             self.conformity_energy += e - state.energy;
             state.energy = e;
             self.vertex_energy[w as usize] = e;
-            let n = state.cover.len() as f64;
-            self.add_floor[w as usize] = if n >= 2.0 { -2.0 * e / (n + 1.0) } else { -e };
+            self.add_floor[w as usize] = addition_floor(e, state.cover.len());
         }
         change
     }
