@@ -66,16 +66,27 @@ impl Picture {
         }
     }
 
-    /// The triangle surface `mesh` in a neutral clay colour, shaded by its facet normals.
-    pub fn clay(mesh: &TriMesh, geometry: &[FacetGeometry], view: View, long_side: usize) -> Self {
+    /// The triangle surface `mesh`, facet t painted `colour(t)` and shaded by its facet normal.
+    pub fn facets(
+        mesh: &TriMesh,
+        geometry: &[FacetGeometry],
+        view: View,
+        long_side: usize,
+        colour: impl Fn(u32) -> Rgb,
+    ) -> Self {
         Self::surface(
             &mesh.positions,
             &mesh.triangles,
             view,
             long_side,
-            |_| CLAY,
+            colour,
             |t| geometry[t as usize].normal,
         )
+    }
+
+    /// The triangle surface `mesh` in a neutral clay colour, shaded by its facet normals.
+    pub fn clay(mesh: &TriMesh, geometry: &[FacetGeometry], view: View, long_side: usize) -> Self {
+        Self::facets(mesh, geometry, view, long_side, |_| CLAY)
     }
 
     /// Outlines the rectangle Γ ± u ± v of `metric` where it is visible.
@@ -216,14 +227,9 @@ pub fn decomposition_picture(
     view: View,
     long_side: usize,
 ) -> Canvas {
-    let mut picture = Picture::surface(
-        &mesh.positions,
-        &mesh.triangles,
-        view,
-        long_side,
-        |t| coverage_colour(coverage[t as usize]),
-        |t| geometry[t as usize].normal,
-    );
+    let mut picture = Picture::facets(mesh, geometry, view, long_side, |t| {
+        coverage_colour(coverage[t as usize])
+    });
     for &g in generators {
         picture.rectangle(&metrics[g as usize], INK, 1.2);
     }
@@ -238,14 +244,9 @@ pub fn partition_picture(
     view: View,
     long_side: usize,
 ) -> Canvas {
-    let mut picture = Picture::surface(
-        &mesh.positions,
-        &mesh.triangles,
-        view,
-        long_side,
-        |t| id_colour(region_of_facet[t as usize]),
-        |t| geometry[t as usize].normal,
-    );
+    let mut picture = Picture::facets(mesh, geometry, view, long_side, |t| {
+        id_colour(region_of_facet[t as usize])
+    });
     picture.outline(|t| region_of_facet[t as usize], INK);
     picture.canvas
 }
@@ -300,21 +301,14 @@ pub fn scalar_picture(
     long_side: usize,
 ) -> Canvas {
     let span = (hi - lo).max(f64::MIN_POSITIVE);
-    Picture::surface(
-        &mesh.positions,
-        &mesh.triangles,
-        view,
-        long_side,
-        |t| {
-            let v = value[t as usize];
-            if v.is_nan() {
-                [160, 160, 160]
-            } else {
-                ramp((v - lo) / span)
-            }
-        },
-        |t| geometry[t as usize].normal,
-    )
+    Picture::facets(mesh, geometry, view, long_side, |t| {
+        let v = value[t as usize];
+        if v.is_nan() {
+            [160, 160, 160]
+        } else {
+            ramp((v - lo) / span)
+        }
+    })
     .canvas
 }
 
