@@ -73,6 +73,12 @@ pub struct FloodScratch {
     pub(crate) removed_vertices: EpochSet,
     /// Per-vertex values attached to `removed_vertices` (grown on first use).
     pub(crate) delta: Vec<f64>,
+    /// Buffers that turn flooded lists into block sets.
+    pub(crate) blocks: crate::decomposition::blockset::BlockBuilder,
+    pub(crate) facet_list: Vec<u32>,
+    pub(crate) vertex_list: Vec<u32>,
+    /// The vertex ranks of a generator being removed.
+    pub(crate) removed_ranks: crate::decomposition::blockset::RankBitmap,
     stack: Vec<u32>,
 }
 
@@ -87,6 +93,10 @@ impl FloodScratch {
             removed_facets: EpochSet::new(facets),
             removed_vertices: EpochSet::new(vertices),
             delta: Vec::new(),
+            blocks: Default::default(),
+            facet_list: Vec::new(),
+            vertex_list: Vec::new(),
+            removed_ranks: crate::decomposition::blockset::RankBitmap::new(vertices),
             stack: Vec::new(),
         }
     }

@@ -51,38 +51,71 @@ impl Default for EnergyParams {
     }
 }
 
-/// The corner of `m` in the quadrant of p's metric coordinates, as an index into
-/// [`FacetMetric::corners`] (order −−, +−, ++, −+).
-pub fn quadrant_corner(m: &FacetMetric, p: DVec3) -> usize {
-    let s = m.local(p);
-    match (s.x >= 0.0, s.y >= 0.0) {
-        (false, false) => 0,
-        (true, false) => 1,
-        (true, true) => 2,
-        (false, true) => 3,
-    }
+/// What a candidate's view of a vertex needs of its metric, precomputed once per candidate: Γ,
+/// u and v, 1/‖u‖², 1/‖v‖², 1/ḡ with ḡ = (‖u‖ + ‖v‖)/2, and its corner positions.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct CornerFrame {
+    center: DVec3,
+    u: DVec3,
+    v: DVec3,
+    inv_u2: f64,
+    inv_v2: f64,
+    inv_gbar: f64,
+    /// The positions of the corner vertices, in [`FacetMetric::corners`] order (−−, +−, ++, −+).
+    pub corners: [DVec3; 4],
 }
 
-/// Φ_g(χ, w): 4·(½ − |Δs|)(½ − |Δt|) inside the L∞ ball of radius ½ around the corner χ, else 0.
-pub fn importance(m: &FacetMetric, corner: DVec3, w: DVec3) -> f64 {
-    let d = w - corner;
-    let s = d.dot(m.u).abs() / m.u.length_squared();
-    let t = d.dot(m.v).abs() / m.v.length_squared();
-    if s <= 0.5 && t <= 0.5 {
-        4.0 * (0.5 - s) * (0.5 - t)
-    } else {
-        0.0
+impl CornerFrame {
+    /// The frame of metric `m` on the mesh of `input`.
+    pub fn new(input: &DecompositionInput<'_>, m: &FacetMetric) -> Self {
+        CornerFrame {
+            center: m.center,
+            u: m.u,
+            v: m.v,
+            inv_u2: 1.0 / m.u.length_squared(),
+            inv_v2: 1.0 / m.v.length_squared(),
+            inv_gbar: 2.0 / (m.u.length() + m.v.length()),
+            corners: m.corners.map(|c| input.positions[c as usize]),
+        }
     }
-}
 
-/// The quadrant corner of `m` seen from vertex `w` (an index into [`FacetMetric::corners`]) and the
-/// weight Φ(χ, w)/ḡ of that corner at w: what [`CornerView`] holds, without the generator id.
-pub fn corner_and_weight(input: &DecompositionInput<'_>, m: &FacetMetric, w: u32) -> (usize, f64) {
-    let p = input.positions[w as usize];
-    let quadrant = quadrant_corner(m, p);
-    let corner = input.positions[m.corners[quadrant] as usize];
-    let gbar = 0.5 * (m.u.length() + m.v.length());
-    (quadrant, importance(m, corner, p) / gbar)
+    /// The corner in the quadrant of p's metric coordinates (the signs of Γp·u and Γp·v), as an
+    /// index into `corners`.
+    #[inline]
+    pub fn quadrant(&self, p: DVec3) -> usize {
+        let d = p - self.center;
+        match (d.dot(self.u) >= 0.0, d.dot(self.v) >= 0.0) {
+            (false, false) => 0,
+            (true, false) => 1,
+            (true, true) => 2,
+            (false, true) => 3,
+        }
+    }
+
+    /// Φ(χ, p)/ḡ, with Φ(χ, p) = 4·(½ − |s|)(½ − |t|) inside the L∞ ball of radius ½ around the
+    /// corner χ (s, t: the metric coordinates of p − χ) and 0 outside.
+    #[inline]
+    pub fn weight(&self, corner: DVec3, p: DVec3) -> f64 {
+        let d = p - corner;
+        let s = d.dot(self.u).abs() * self.inv_u2;
+        let t = d.dot(self.v).abs() * self.inv_v2;
+        if s <= 0.5 && t <= 0.5 {
+            4.0 * (0.5 - s) * (0.5 - t) * self.inv_gbar
+        } else {
+            0.0
+        }
+    }
+
+    /// The view of the vertex at `p` by generator `generator` with this frame.
+    #[inline]
+    pub fn view(&self, generator: u32, p: DVec3) -> CornerView {
+        let corner = self.corners[self.quadrant(p)];
+        CornerView {
+            generator,
+            corner,
+            weight: self.weight(corner, p),
+        }
+    }
 }
 
 /// What the conformity of one vertex needs of one covering generator: cached per (vertex, placed
@@ -100,13 +133,8 @@ pub struct CornerView {
 impl CornerView {
     /// The view of vertex `w` from the generator with generator facet `g_facet`.
     pub fn new(input: &DecompositionInput<'_>, generator: u32, g_facet: u32, w: u32) -> Self {
-        let m = &input.metrics[g_facet as usize];
-        let (quadrant, weight) = corner_and_weight(input, m, w);
-        CornerView {
-            generator,
-            corner: input.positions[m.corners[quadrant] as usize],
-            weight,
-        }
+        let frame = CornerFrame::new(input, &input.metrics[g_facet as usize]);
+        frame.view(generator, input.positions[w as usize])
     }
 
     /// Φ > 0: the vertex lies in the generator's corner zone.

@@ -14,15 +14,12 @@
 //! Re-costing is exact (eager mode, the paper's semantics) or, by default, a lower bound that is
 //! replaced by the exact cost when it reaches the top ([`Recosting`]): the same operators either way.
 
+use super::blockset::{Bits, BlockSet, MeshOrder, RankBitmap};
 use super::candidates::{
     CandidateSelection, Candidates, DecompositionInput, FloodScratch, covering_set, vertex_cover,
 };
-use super::energy::{
-    CornerView, EnergyParams, Isolation, corner_and_weight, pair_term, vertex_energy,
-};
-use crate::epoch::EpochSet;
+use super::energy::{CornerFrame, CornerView, EnergyParams, Isolation, pair_term, vertex_energy};
 use crate::rng::mix;
-use glam::DVec3;
 use rayon::prelude::*;
 use smallvec::SmallVec;
 use std::cmp::Ordering;
@@ -215,73 +212,70 @@ impl Ord for Entry {
     }
 }
 
-/// The covering set C and vertex neighbourhood V₂ of a candidate, with the candidate's view of
-/// every vertex of V₂ (its quadrant corner χ and weight Φ(χ, w)/ḡ) computed once: evaluations and
-/// applications read the views instead of recomputing them per vertex.
+/// The covering set C and vertex neighbourhood V₂ of a candidate as block sets over the mesh's
+/// spatial orders ([`MeshOrder`]), with what its view of a vertex of V₂ needs ([`CornerFrame`]):
+/// views are computed as the sets are read, equal to [`CornerView::new`].
 #[derive(Clone, Debug, Default)]
 struct CandidateSets {
     /// The candidate.
     id: u32,
-    facets: Vec<u32>,
-    vertices: Vec<u32>,
-    /// `quadrant[i]`: the index of the corner χ_{w,g} seen from `vertices[i]`.
-    quadrant: Vec<u8>,
-    /// The indices i (increasing) of the vertices in a corner zone, where the weight
-    /// Φ_g(χ_{w,g}, w)/ḡ is > 0, and their weights; every other vertex has weight 0. Stored
-    /// sparsely: zones cover about a quarter of the 2-box, and V₂ lists are the decomposition's
-    /// largest memory.
-    zone_index: Vec<u32>,
-    zone_weight: Vec<f64>,
-    /// The positions of the candidate's corner vertices, in [`FacetMetric::corners`] order.
-    ///
-    /// [`FacetMetric::corners`]: crate::metric::FacetMetric::corners
-    corners: [DVec3; 4],
+    /// C, as facet ranks.
+    facets: BlockSet,
+    /// V₂, as vertex ranks.
+    vertices: BlockSet,
+    /// What its views of vertices need.
+    frame: CornerFrame,
 }
 
 impl CandidateSets {
-    /// C, V₂ and the views of candidate `c` (generator facet `g`).
-    fn compute(input: &DecompositionInput<'_>, c: u32, g: u32, scratch: &mut FloodScratch) -> Self {
-        let mut sets = CandidateSets {
-            id: c,
-            ..CandidateSets::default()
-        };
-        covering_set(input, g, scratch, &mut sets.facets);
-        vertex_cover(input, g, &sets.facets, scratch, &mut sets.vertices);
+    /// C and V₂ of candidate `c` (generator facet `g`).
+    fn compute(
+        input: &DecompositionInput<'_>,
+        order: &MeshOrder,
+        c: u32,
+        g: u32,
+        scratch: &mut FloodScratch,
+    ) -> Self {
+        let mut facets = std::mem::take(&mut scratch.facet_list);
+        let mut vertices = std::mem::take(&mut scratch.vertex_list);
+        covering_set(input, g, scratch, &mut facets);
+        vertex_cover(input, g, &facets, scratch, &mut vertices);
         let m = &input.metrics[g as usize];
-        sets.quadrant = Vec::with_capacity(sets.vertices.len());
-        for (i, &w) in sets.vertices.iter().enumerate() {
-            let (q, weight) = corner_and_weight(input, m, w);
-            sets.quadrant.push(q as u8);
-            if weight > 0.0 {
-                sets.zone_index.push(i as u32);
-                sets.zone_weight.push(weight);
-            }
-        }
-        sets.corners = m.corners.map(|v| input.positions[v as usize]);
+        let sets = CandidateSets {
+            id: c,
+            facets: scratch.blocks.build(&order.facets, &facets),
+            vertices: scratch.blocks.build(&order.vertices, &vertices),
+            frame: CornerFrame::new(input, m),
+        };
+        scratch.facet_list = facets;
+        scratch.vertex_list = vertices;
         sets
     }
 
-    /// Each vertex of V₂ with the candidate's view of it, equal to [`CornerView::new`] for that
-    /// vertex, in the order of `vertices`.
-    fn views(&self) -> impl Iterator<Item = (u32, CornerView)> + '_ {
-        let mut zone = self.zone_index.iter().zip(&self.zone_weight).peekable();
-        self.vertices.iter().enumerate().map(move |(i, &w)| {
-            let weight = match zone.next_if(|&(&at, _)| at as usize == i) {
-                Some((_, &weight)) => weight,
-                None => 0.0,
-            };
-            let view = CornerView {
-                generator: self.id,
-                corner: self.corners[self.quadrant[i] as usize],
-                weight,
-            };
-            (w, view)
-        })
+    /// The facets of C, in increasing rank.
+    fn facet_ids<'a>(&'a self, order: &'a MeshOrder) -> impl Iterator<Item = u32> + 'a {
+        self.facets.ids(&order.facets)
     }
 
-    /// Bytes held by the lists.
+    /// The vertices of V₂, in increasing rank.
+    fn vertex_ids<'a>(&'a self, order: &'a MeshOrder) -> impl Iterator<Item = u32> + 'a {
+        self.vertices.ids(&order.vertices)
+    }
+
+    /// Each vertex of V₂ with the candidate's view of it (its quadrant corner χ and the weight
+    /// Φ(χ, w)/ḡ, as [`CornerView::new`] computes them), in increasing rank.
+    fn views<'a>(
+        &'a self,
+        input: &'a DecompositionInput<'a>,
+        order: &'a MeshOrder,
+    ) -> impl Iterator<Item = (u32, CornerView)> + 'a {
+        self.vertex_ids(order)
+            .map(move |w| (w, self.frame.view(self.id, input.positions[w as usize])))
+    }
+
+    /// Bytes held by the sets.
     fn bytes(&self) -> usize {
-        4 * self.facets.len() + 5 * self.vertices.len() + 12 * self.zone_index.len()
+        std::mem::size_of::<Self>() + self.facets.bytes() + self.vertices.bytes()
     }
 }
 
@@ -321,6 +315,7 @@ impl SetCache {
     fn get(
         &self,
         input: &DecompositionInput<'_>,
+        order: &MeshOrder,
         c: u32,
         g: u32,
         scratch: &mut FloodScratch,
@@ -328,7 +323,7 @@ impl SetCache {
         if let Some(sets) = self.sets[c as usize].get() {
             return SetsRef::Cached(sets);
         }
-        let sets = Arc::new(CandidateSets::compute(input, c, g, scratch));
+        let sets = Arc::new(CandidateSets::compute(input, order, c, g, scratch));
         if self.sets[c as usize].set(sets.clone()).is_ok() {
             self.held.fetch_add(sets.bytes(), AtomicOrdering::Relaxed);
         }
@@ -368,6 +363,42 @@ impl std::ops::Deref for SetsRef<'_> {
             SetsRef::Cached(sets) => sets,
             SetsRef::Computed(sets) => sets,
         }
+    }
+}
+
+/// ΔE_f of a candidate's addition split over the blocks of its V₂: `sums[i]` is the sum of the
+/// vertex changes over the vertices of V₂ in its i-th block, computed when that block's stamp was
+/// `stamps[i]`. A vertex's change depends only on its own state and the candidate, so while the
+/// block's stamp is unchanged the sum is what a fresh evaluation would compute, bit for bit.
+#[derive(Clone, Debug)]
+struct AdditionSums {
+    stamps: Box<[u64]>,
+    sums: Box<[f64]>,
+}
+
+impl AdditionSums {
+    /// Sums for `blocks` blocks, none valid yet.
+    fn new(blocks: usize) -> Self {
+        AdditionSums {
+            stamps: vec![u64::MAX; blocks].into(),
+            sums: vec![0.0; blocks].into(),
+        }
+    }
+}
+
+/// Per-candidate [`AdditionSums`], refreshed by the parallel evaluations: each candidate is
+/// evaluated by one work item at a time, so its lock is never contended.
+#[derive(Debug, Default)]
+struct SumCache(Vec<Mutex<Option<AdditionSums>>>);
+
+impl Clone for SumCache {
+    fn clone(&self) -> Self {
+        SumCache(
+            self.0
+                .iter()
+                .map(|m| Mutex::new(m.lock().expect("sum cache").clone()))
+                .collect(),
+        )
     }
 }
 
@@ -425,6 +456,15 @@ pub struct Greedy {
     /// C and V₂ of the placed generators.
     sets: Vec<Option<Arc<CandidateSets>>>,
     cache: SetCache,
+    /// The spatial orders the candidate sets are stored in.
+    order: MeshOrder,
+    /// Per candidate, the block sums of its last exact addition evaluation ([`AdditionSums`]).
+    addition_sums: SumCache,
+    /// Per block of 64 vertex ranks, the number of applications when a vertex of it last changed
+    /// state (0: never).
+    block_stamp: Vec<u64>,
+    /// Applications so far.
+    applications: u64,
     coverage: Vec<u32>,
     /// N_w, P(w), the zone count and E_f(w) of every vertex, packed so that an evaluation reads
     /// one record per vertex.
@@ -451,8 +491,8 @@ pub struct Greedy {
     /// ⌊w⌋ per vertex: a lower bound of E_f(w; N_w ∪ {o}) − E_f(w) for any added candidate o
     /// ([`Greedy::add_bound`]).
     add_floor: Vec<f64>,
-    /// The vertices the last application touched (V₂ of the generators it removed and added).
-    touched: EpochSet,
+    /// The vertex ranks the last application touched (V₂ of the generators it removed and added).
+    touched: RankBitmap,
     /// Flood buffers of the sequential part of [`Greedy::step`], kept across calls so that small
     /// budgets do not reallocate them.
     scratch: FloodScratch,
@@ -542,15 +582,22 @@ impl Greedy {
     /// Candidates of `input` and an empty generator set; the queue is empty.
     fn empty(input: &DecompositionInput<'_>, params: DecompositionParams) -> Self {
         let candidates = Candidates::select(input, params.candidates);
+        let order = MeshOrder::of(input);
         let nc = candidates.len();
         let nf = input.geometry.len();
         let nv = input.positions.len();
+        let touched = RankBitmap::new(nv);
+        let blocks = order.vertices.blocks();
         Greedy {
             params,
             placed: vec![false; nc],
             placed_count: 0,
             sets: vec![None; nc],
             cache: SetCache::new(nc),
+            addition_sums: SumCache((0..nc).map(|_| Mutex::new(None)).collect()),
+            block_stamp: vec![0; blocks],
+            applications: 0,
+            order,
             coverage: vec![0; nf],
             vertex_state: vec![VertexState::default(); nv],
             vertex_energy: vec![0.0; nv],
@@ -568,7 +615,7 @@ impl Greedy {
             bounded: 0,
             fill: (0, 0),
             add_floor: vec![0.0; nv],
-            touched: EpochSet::new(nv),
+            touched,
             scratch: FloodScratch::new(nf, nv),
             pool: ScratchPool::default(),
             candidates,
@@ -668,11 +715,10 @@ impl Greedy {
 
     /// Relocation targets of candidate `g`: the sampled candidates covered by g (a pure function
     /// of the seed, g and its covering set).
-    fn sample_targets(&self, g: u32, covering: &[u32]) -> Vec<u32> {
+    fn sample_targets(&self, g: u32, covering: impl Iterator<Item = u32>) -> Vec<u32> {
         let threshold = (self.params.relocate_fraction.clamp(0.0, 1.0) * u64::MAX as f64) as u64;
         let mut targets: Vec<u32> = covering
-            .iter()
-            .map(|&f| self.candidates.of_facet[f as usize])
+            .map(|f| self.candidates.of_facet[f as usize])
             .filter(|&t| t != g && mix(mix(self.params.seed, g as u64), t as u64) < threshold)
             .collect();
         targets.sort_unstable();
@@ -691,17 +737,15 @@ impl Greedy {
 
     /// ΔE_v of adding the candidate with sets `a`: Σ_{f ∈ C} (2v(f) − 1).
     fn addition_coverage(&self, a: &CandidateSets) -> i64 {
-        a.facets
-            .iter()
-            .map(|&f| 2 * self.coverage[f as usize] as i64 - 1)
+        a.facet_ids(&self.order)
+            .map(|f| 2 * self.coverage[f as usize] as i64 - 1)
             .sum()
     }
 
     /// ΔE_v of deleting the placed generator with sets `r`: Σ_{f ∈ C} (3 − 2v(f)).
     fn deletion_coverage(&self, r: &CandidateSets) -> i64 {
-        r.facets
-            .iter()
-            .map(|&f| 3 - 2 * self.coverage[f as usize] as i64)
+        r.facet_ids(&self.order)
+            .map(|f| 3 - 2 * self.coverage[f as usize] as i64)
             .sum()
     }
 
@@ -715,13 +759,13 @@ impl Greedy {
     ) -> i64 {
         let mut coverage = 0;
         scratch.second.clear();
-        for &f in &a.facets {
+        for f in a.facet_ids(&self.order) {
             scratch.second.insert(f);
             if !scratch.removed_facets.contains(f) {
                 coverage += 2 * self.coverage[f as usize] as i64 - 1;
             }
         }
-        for &f in &r.facets {
+        for f in r.facet_ids(&self.order) {
             if !scratch.second.contains(f) {
                 coverage += 3 - 2 * self.coverage[f as usize] as i64;
             }
@@ -784,8 +828,13 @@ impl Greedy {
     ) -> Cost {
         let (removed, added) = op.effect();
         let add = added.map(|a| {
-            self.cache
-                .get(input, a, self.candidates.list[a as usize].facet, scratch)
+            self.cache.get(
+                input,
+                &self.order,
+                a,
+                self.candidates.list[a as usize].facet,
+                scratch,
+            )
         });
         let rem = removed.map(|r| self.sets[r as usize].as_deref().expect("placed"));
         let add = add.as_deref();
@@ -795,7 +844,7 @@ impl Greedy {
             (Some(r), None) => self.deletion_coverage(r),
             (Some(r), Some(a)) => {
                 scratch.removed_facets.clear();
-                for &f in &r.facets {
+                for f in r.facet_ids(&self.order) {
                     scratch.removed_facets.insert(f);
                 }
                 self.replacement_coverage(r, a, scratch)
@@ -806,12 +855,18 @@ impl Greedy {
         let eval = |w: u32, view: Option<CornerView>| self.vertex_change(w, removed, view);
         let zone_free = |w: u32| self.zone_free(w);
         let mut conformity = 0.0;
+        if let (None, Some(a)) = (rem, add) {
+            return Cost {
+                coverage,
+                conformity: self.addition_conformity(input, a),
+            };
+        }
         if let Some(a) = add {
             let relocation = rem.is_some();
             if relocation {
                 scratch.second_vertices.clear();
             }
-            for (w, view) in a.views() {
+            for (w, view) in a.views(input, &self.order) {
                 if relocation {
                     scratch.second_vertices.insert(w);
                 }
@@ -821,7 +876,7 @@ impl Greedy {
             }
         }
         if let Some(r) = rem {
-            for &w in &r.vertices {
+            for w in r.vertex_ids(&self.order) {
                 if (add.is_none() || !scratch.second_vertices.contains(w)) && !zone_free(w) {
                     conformity += eval(w, None);
                 }
@@ -831,6 +886,72 @@ impl Greedy {
             coverage,
             conformity,
         }
+    }
+
+    /// ΔE_f of adding the candidate with sets `a`: the sum over the blocks of V₂, in rank order,
+    /// of each block's vertex changes, reusing the candidate's [`AdditionSums`] for blocks whose
+    /// stamp has not moved (the result does not depend on what was reused).
+    fn addition_conformity(&self, input: &DecompositionInput<'_>, a: &CandidateSets) -> f64 {
+        let mut slot = self.addition_sums.0[a.id as usize]
+            .lock()
+            .expect("sum cache");
+        let sums = slot.get_or_insert_with(|| AdditionSums::new(a.vertices.block_count()));
+        let mut total = 0.0;
+        for (i, (b, mask)) in a.vertices.blocks().enumerate() {
+            let stamp = self.block_stamp[b as usize];
+            if sums.stamps[i] != stamp {
+                sums.sums[i] = self.block_addition(input, a, b, mask);
+                sums.stamps[i] = stamp;
+            }
+            total += sums.sums[i];
+        }
+        total
+    }
+
+    /// Σ of the vertex changes of adding `a` over the ranks of block `b` in `mask`.
+    fn block_addition(
+        &self,
+        input: &DecompositionInput<'_>,
+        a: &CandidateSets,
+        b: u32,
+        mask: u64,
+    ) -> f64 {
+        let mut sum = 0.0;
+        for bit in Bits(mask) {
+            let w = self.order.vertices.element(b << 6 | bit);
+            let view = a.frame.view(a.id, input.positions[w as usize]);
+            if view.in_zone() || !self.zone_free(w) {
+                sum += self.vertex_change(w, None, Some(view));
+            }
+        }
+        sum
+    }
+
+    /// Σ of ⌊w⌋ over V₂ of `o` (sets `sets`), with the exact block sums of its last evaluation
+    /// where they are still valid; `removed` (V₂ ranks of a generator being removed) and `floor`
+    /// (⌊w⌋ in that state) serve relocations: blocks meeting `removed` always take `floor`.
+    fn addition_floor_sum(
+        &self,
+        o: u32,
+        sets: &CandidateSets,
+        removed: Option<&RankBitmap>,
+        floor: impl Fn(u32) -> f64,
+    ) -> f64 {
+        let slot = self.addition_sums.0[o as usize].lock().expect("sum cache");
+        let mut total = 0.0;
+        for (i, (b, mask)) in sets.vertices.blocks().enumerate() {
+            let fresh = slot
+                .as_ref()
+                .filter(|s| s.stamps[i] == self.block_stamp[b as usize])
+                .filter(|_| removed.is_none_or(|r| r.word(b) & mask == 0));
+            total += match fresh {
+                Some(s) => s.sums[i],
+                None => Bits(mask)
+                    .map(|bit| floor(self.order.vertices.element(b << 6 | bit)))
+                    .sum::<f64>(),
+            };
+        }
+        total
     }
 
     /// A lower bound of the cost of add(o) in the current state, valid for α, κ ≥ 0.
@@ -852,14 +973,14 @@ impl Greedy {
             // flood (the initial fill of the queue).
             return with_slack(-(self.candidates.list[o as usize].covering_size as f64));
         }
-        let sets = self
-            .cache
-            .get(input, o, self.candidates.list[o as usize].facet, scratch);
-        let floor: f64 = sets
-            .vertices
-            .iter()
-            .map(|&w| self.add_floor[w as usize])
-            .sum();
+        let sets = self.cache.get(
+            input,
+            &self.order,
+            o,
+            self.candidates.list[o as usize].facet,
+            scratch,
+        );
+        let floor = self.addition_floor_sum(o, &sets, None, |w| self.add_floor[w as usize]);
         with_slack(self.addition_coverage(&sets) as f64 + self.params.energy.alpha * floor)
     }
 
@@ -881,14 +1002,14 @@ impl Greedy {
         let rem = self.sets[g as usize].clone().expect("placed");
         // ΔE(delete g), in the order `evaluate` sums it, recording each vertex's change.
         scratch.removed_facets.clear();
-        for &f in &rem.facets {
+        for f in rem.facet_ids(&self.order) {
             scratch.removed_facets.insert(f);
         }
         let coverage = self.deletion_coverage(&rem);
         scratch.removed_vertices.clear();
         scratch.delta.resize(input.positions.len(), 0.0);
         let mut conformity = 0.0;
-        for &w in &rem.vertices {
+        for w in rem.vertex_ids(&self.order) {
             scratch.removed_vertices.insert(w);
             let change = if self.zone_free(w) {
                 0.0
@@ -903,30 +1024,34 @@ impl Greedy {
             coverage,
             conformity,
         };
+        let mut removed_ranks = std::mem::take(&mut scratch.removed_ranks);
+        removed_ranks.clear();
+        removed_ranks.insert_set(&rem.vertices);
         let alpha = self.params.energy.alpha;
         let bounds = targets
             .iter()
             .map(|&t| {
-                let add = self
-                    .cache
-                    .get(input, t, self.candidates.list[t as usize].facet, scratch);
+                let add = self.cache.get(
+                    input,
+                    &self.order,
+                    t,
+                    self.candidates.list[t as usize].facet,
+                    scratch,
+                );
                 let coverage = self.replacement_coverage(&rem, &add, scratch);
-                let floor: f64 = add
-                    .vertices
-                    .iter()
-                    .map(|&w| {
-                        if scratch.removed_vertices.contains(w) {
-                            let state = &self.vertex_state[w as usize];
-                            let e = state.energy + scratch.delta[w as usize];
-                            addition_floor(e, state.cover.len() - 1)
-                        } else {
-                            self.add_floor[w as usize]
-                        }
-                    })
-                    .sum();
+                let floor = self.addition_floor_sum(t, &add, Some(&removed_ranks), |w| {
+                    if scratch.removed_vertices.contains(w) {
+                        let state = &self.vertex_state[w as usize];
+                        let e = state.energy + scratch.delta[w as usize];
+                        addition_floor(e, state.cover.len() - 1)
+                    } else {
+                        self.add_floor[w as usize]
+                    }
+                });
                 with_slack(coverage as f64 + alpha * (conformity + floor))
             })
             .collect();
+        scratch.removed_ranks = removed_ranks;
         (deletion, bounds)
     }
 
@@ -1060,12 +1185,12 @@ impl Greedy {
             let sets = self.sets[r as usize].take().expect("placed");
             self.placed[r as usize] = false;
             self.placed_count -= 1;
-            for &f in &sets.facets {
+            for f in sets.facet_ids(&self.order) {
                 let v = &mut self.coverage[f as usize];
                 self.coverage_energy = self.coverage_energy + 3 - 2 * *v as u64;
                 *v -= 1;
             }
-            for &w in &sets.vertices {
+            for w in sets.vertex_ids(&self.order) {
                 let state = &mut self.vertex_state[w as usize];
                 let Some(at) = state.cover.iter().position(|v| v.generator == r) else {
                     continue;
@@ -1084,30 +1209,30 @@ impl Greedy {
             for &t in &std::mem::take(&mut self.targets[r as usize]) {
                 self.sources[t as usize].retain(|&s| s != r);
             }
-            change.facets.extend_from_slice(&sets.facets);
-            change.vertices.extend_from_slice(&sets.vertices);
+            change.facets.extend(sets.facet_ids(&self.order));
+            change.vertices.extend(sets.vertex_ids(&self.order));
         }
         if let Some(a) = added {
             let g = self.candidates.list[a as usize].facet;
-            let sets = self.cache.get(input, a, g, scratch).into_arc();
-            for &f in &sets.facets {
+            let sets = self.cache.get(input, &self.order, a, g, scratch).into_arc();
+            for f in sets.facet_ids(&self.order) {
                 let v = &mut self.coverage[f as usize];
                 self.coverage_energy = self.coverage_energy + 2 * *v as u64 - 1;
                 *v += 1;
             }
-            for (w, view) in sets.views() {
+            for (w, view) in sets.views(input, &self.order) {
                 let state = &mut self.vertex_state[w as usize];
                 state.zones += view.in_zone() as u32;
                 state.pair_sum += state.cover.iter().map(|h| pair_term(&view, h)).sum::<f64>();
                 state.cover.push(view);
             }
-            let targets = self.sample_targets(a, &sets.facets);
+            let targets = self.sample_targets(a, sets.facet_ids(&self.order));
             for &t in &targets {
                 self.sources[t as usize].push(a);
             }
             self.targets[a as usize] = targets;
-            change.facets.extend_from_slice(&sets.facets);
-            change.vertices.extend_from_slice(&sets.vertices);
+            change.facets.extend(sets.facet_ids(&self.order));
+            change.vertices.extend(sets.vertex_ids(&self.order));
             self.placed[a as usize] = true;
             self.placed_count += 1;
             self.sets[a as usize] = Some(sets);
@@ -1116,7 +1241,9 @@ impl Greedy {
         change.facets.dedup();
         change.vertices.sort_unstable();
         change.vertices.dedup();
+        self.applications += 1;
         for &w in &change.vertices {
+            self.block_stamp[(self.order.vertices.rank(w) >> 6) as usize] = self.applications;
             let state = &mut self.vertex_state[w as usize];
             let e = self.params.energy.vertex_energy_from(
                 state.cover.len(),
@@ -1161,7 +1288,7 @@ impl Greedy {
         // added. The bounding-box tests above keep a superset, often several times larger.
         self.touched.clear();
         for &w in &change.vertices {
-            self.touched.insert(w);
+            self.touched.insert(self.order.vertices.rank(w));
         }
         let this = &*self;
         let meets: Vec<bool> = dirty
@@ -1175,12 +1302,13 @@ impl Greedy {
                             Some(sets) => SetsRef::Cached(sets),
                             None => this.cache.get(
                                 input,
+                                &self.order,
                                 o,
                                 this.candidates.list[o as usize].facet,
                                 &mut scratch,
                             ),
                         };
-                        sets.vertices.iter().any(|&w| this.touched.contains(w))
+                        sets.vertices.meets(&this.touched)
                     })
                     .collect();
                 this.pool.give_back(scratch);

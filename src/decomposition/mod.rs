@@ -5,6 +5,7 @@
 //! delete and relocate operators through a modifiable priority queue, re-costing only the operators
 //! whose neighbourhood an applied operator touched.
 
+pub mod blockset;
 pub mod candidates;
 pub mod energy;
 pub mod greedy;

@@ -11,7 +11,9 @@
 //! ε-net with metric tolerance τ (normal tolerance ε/3); `EAGER=1` uses eager re-costing (the reference:
 //! the same result as the default lazy re-costing, with every dirty operator evaluated exactly);
 //! `BUDGET=N` stops the greedy after N applied operators (so the meshing stage can be timed on meshes
-//! whose decomposition does not converge quickly; the figures then describe an unconverged placement).
+//! whose decomposition does not converge quickly; the figures then describe an unconverged placement);
+//! `METRIC_CACHE=FILE` reads the metrics from FILE when it holds the mesh's (else computes and
+//! writes them there), so decomposition experiments skip the metric (its time is then not measured).
 
 use rectmesh::components::FacetGeometry;
 use rectmesh::decomposition::{DecompositionInput, DecompositionParams, Greedy};
@@ -29,6 +31,50 @@ fn peak_rss_mib() -> Option<f64> {
     let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
     let kib: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
     Some(kib / 1024.0)
+}
+
+/// The metrics in `path` if it holds exactly `n` of them (`METRIC_CACHE`, for decomposition
+/// benchmarks on one mesh: the metric's own time is then not measured).
+fn read_metrics(path: &std::path::Path, n: usize) -> Option<Vec<FacetMetric>> {
+    let bytes = std::fs::read(path).ok()?;
+    const RECORD: usize = 12 * 8 + 4 * 4;
+    if bytes.len() != n * RECORD {
+        return None;
+    }
+    let f = |b: &[u8], i: usize| f64::from_le_bytes(b[8 * i..8 * i + 8].try_into().unwrap());
+    let v = |b: &[u8], i: usize| glam::DVec3::new(f(b, i), f(b, i + 1), f(b, i + 2));
+    Some(
+        bytes
+            .chunks_exact(RECORD)
+            .map(|b| FacetMetric {
+                center: v(b, 0),
+                u: v(b, 3),
+                v: v(b, 6),
+                normal: v(b, 9),
+                corners: std::array::from_fn(|k| {
+                    u32::from_le_bytes(b[96 + 4 * k..100 + 4 * k].try_into().unwrap())
+                }),
+            })
+            .collect(),
+    )
+}
+
+/// Writes the metrics for [`read_metrics`].
+fn write_metrics(path: &std::path::Path, metrics: &[FacetMetric]) {
+    let mut bytes = Vec::with_capacity(metrics.len() * 112);
+    for m in metrics {
+        for p in [m.center, m.u, m.v, m.normal] {
+            for x in p.to_array() {
+                bytes.extend_from_slice(&x.to_le_bytes());
+            }
+        }
+        for c in m.corners {
+            bytes.extend_from_slice(&c.to_le_bytes());
+        }
+    }
+    if let Err(e) = std::fs::write(path, bytes) {
+        eprintln!("METRIC_CACHE {}: {e}", path.display());
+    }
 }
 
 fn main() {
@@ -71,7 +117,23 @@ fn main() {
         }
         let mut metrics = vec![FacetMetric::default(); mesh.facet_count()];
         let t2 = Instant::now();
-        let stats = compute_metrics(&input, &params, &mut metrics, &|_| {});
+        let cache = std::env::var_os("METRIC_CACHE").map(PathBuf::from);
+        let cached = cache
+            .as_deref()
+            .and_then(|c| read_metrics(c, metrics.len()));
+        let stats = match cached {
+            Some(m) => {
+                metrics = m;
+                Default::default()
+            }
+            None => {
+                let stats = compute_metrics(&input, &params, &mut metrics, &|_| {});
+                if let Some(c) = &cache {
+                    write_metrics(c, &metrics);
+                }
+                stats
+            }
+        };
         let metric = t2.elapsed().as_secs_f64();
         println!(
             "{}: {} facets | load {:.3} s | topology+geometry {:.3} s | metric {:.3} s ({} floods, {} shared, {} facets visited, {} fallbacks) | peak RSS {:.0} MiB",

@@ -1,0 +1,353 @@
+//! Compact sets of mesh elements for the decomposition's covering sets C and neighbourhoods V₂.
+//!
+//! Elements (facets or vertices) are ranked along a Morton (Z-order) curve of their positions, so
+//! that a set that is a patch of the surface, as C(g) and V₂(g) are, occupies few blocks of 64
+//! consecutive ranks. A [`BlockSet`] stores each touched block as (block index, 64-bit mask): on
+//! amo (180K facets) a V₂ of 3,700 vertices takes about 1.5 KB instead of 15 KB as a `u32` list
+//! with its per-vertex views, so every candidate's sets stay in memory and none is flooded twice.
+//! Iteration is in increasing rank, which is also a memory-friendly order for per-element state.
+
+/// A ranking of `len` elements along the Morton curve of their points: `rank[id]` and its inverse
+/// `element[rank]`. Ties (equal codes) are broken by id, so the order is deterministic.
+#[derive(Clone, Debug, Default)]
+pub struct SpatialOrder {
+    rank: Vec<u32>,
+    element: Vec<u32>,
+}
+
+/// Spreads the low 21 bits of `x` to every third bit of a u64.
+fn spread3(x: u64) -> u64 {
+    let mut x = x & 0x1f_ffff;
+    x = (x | x << 32) & 0x001f_0000_0000_ffff;
+    x = (x | x << 16) & 0x001f_0000_ff00_00ff;
+    x = (x | x << 8) & 0x100f_00f0_0f00_f00f;
+    x = (x | x << 4) & 0x10c3_0c30_c30c_30c3;
+    x = (x | x << 2) & 0x1249_2492_4924_9249;
+    x
+}
+
+impl SpatialOrder {
+    /// The Morton order of `points` (21 bits per axis over their bounding box). Non-finite
+    /// coordinates are clamped into the box, so every input yields a permutation.
+    pub fn morton(points: impl ExactSizeIterator<Item = glam::DVec3> + Clone) -> Self {
+        let (mut lo, mut hi) = (glam::DVec3::INFINITY, glam::DVec3::NEG_INFINITY);
+        for p in points.clone() {
+            if p.is_finite() {
+                lo = lo.min(p);
+                hi = hi.max(p);
+            }
+        }
+        let scale = if lo.cmple(hi).all() {
+            let extent = (hi - lo).max_element();
+            if extent > 0.0 {
+                ((1u64 << 21) - 1) as f64 / extent
+            } else {
+                0.0
+            }
+        } else {
+            lo = glam::DVec3::ZERO;
+            0.0
+        };
+        let quantise = |x: f64, lo: f64| -> u64 {
+            let q = (x - lo) * scale;
+            if q.is_nan() {
+                0
+            } else {
+                q.clamp(0.0, ((1u64 << 21) - 1) as f64) as u64
+            }
+        };
+        let mut keyed: Vec<(u64, u32)> = points
+            .enumerate()
+            .map(|(i, p)| {
+                let code = spread3(quantise(p.x, lo.x))
+                    | spread3(quantise(p.y, lo.y)) << 1
+                    | spread3(quantise(p.z, lo.z)) << 2;
+                (code, i as u32)
+            })
+            .collect();
+        keyed.sort_unstable();
+        let element: Vec<u32> = keyed.into_iter().map(|(_, i)| i).collect();
+        let mut rank = vec![0u32; element.len()];
+        for (r, &e) in element.iter().enumerate() {
+            rank[e as usize] = r as u32;
+        }
+        SpatialOrder { rank, element }
+    }
+
+    /// The identity order of `len` elements.
+    pub fn identity(len: usize) -> Self {
+        SpatialOrder {
+            rank: (0..len as u32).collect(),
+            element: (0..len as u32).collect(),
+        }
+    }
+
+    /// Number of elements.
+    pub fn len(&self) -> usize {
+        self.element.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.element.is_empty()
+    }
+
+    /// The rank of element `id`.
+    #[inline]
+    pub fn rank(&self, id: u32) -> u32 {
+        self.rank[id as usize]
+    }
+
+    /// The element at rank `r`.
+    #[inline]
+    pub fn element(&self, r: u32) -> u32 {
+        self.element[r as usize]
+    }
+
+    /// Number of 64-rank blocks.
+    pub fn blocks(&self) -> usize {
+        self.element.len().div_ceil(64)
+    }
+}
+
+/// The spatial orders of a mesh's facets (by centroid) and vertices (by position).
+#[derive(Clone, Debug, Default)]
+pub struct MeshOrder {
+    /// Facets by the Morton order of their centroids.
+    pub facets: SpatialOrder,
+    /// Vertices by the Morton order of their positions.
+    pub vertices: SpatialOrder,
+}
+
+impl MeshOrder {
+    /// The orders of the decomposition's mesh.
+    pub fn of(input: &crate::decomposition::DecompositionInput<'_>) -> Self {
+        MeshOrder {
+            facets: SpatialOrder::morton(input.geometry.iter().map(|g| g.centroid)),
+            vertices: SpatialOrder::morton(input.positions.iter().copied()),
+        }
+    }
+}
+
+/// A set of ranks as (block, mask) pairs in increasing block order: rank r is in the set when
+/// block r / 64 is listed and bit r % 64 of its mask is set. Every listed mask is non-zero.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct BlockSet {
+    blocks: Box<[u32]>,
+    masks: Box<[u64]>,
+    len: u32,
+}
+
+/// Reusable buffers for building [`BlockSet`]s: the slot of each block in the set being built.
+#[derive(Clone, Debug, Default)]
+pub struct BlockBuilder {
+    slot: Vec<u32>,
+    pairs: Vec<(u32, u64)>,
+}
+
+impl BlockBuilder {
+    /// The set of the elements `ids` (repeats allowed) ranked by `order`.
+    pub fn build(&mut self, order: &SpatialOrder, ids: &[u32]) -> BlockSet {
+        if self.slot.len() < order.blocks() {
+            self.slot.resize(order.blocks(), u32::MAX);
+        }
+        self.pairs.clear();
+        for &id in ids {
+            let r = order.rank(id);
+            let b = (r >> 6) as usize;
+            let bit = 1u64 << (r & 63);
+            match self.slot[b] {
+                u32::MAX => {
+                    self.slot[b] = self.pairs.len() as u32;
+                    self.pairs.push((b as u32, bit));
+                }
+                s => self.pairs[s as usize].1 |= bit,
+            }
+        }
+        for &(b, _) in &self.pairs {
+            self.slot[b as usize] = u32::MAX;
+        }
+        self.pairs.sort_unstable_by_key(|&(b, _)| b);
+        BlockSet {
+            blocks: self.pairs.iter().map(|&(b, _)| b).collect(),
+            masks: self.pairs.iter().map(|&(_, m)| m).collect(),
+            len: self.pairs.iter().map(|&(_, m)| m.count_ones()).sum(),
+        }
+    }
+}
+
+impl BlockSet {
+    /// Number of elements.
+    pub fn len(&self) -> usize {
+        self.len as usize
+    }
+
+    /// Whether the set is empty.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// The (block, mask) pairs, in increasing block order.
+    pub fn blocks(&self) -> impl ExactSizeIterator<Item = (u32, u64)> + '_ {
+        self.blocks.iter().copied().zip(self.masks.iter().copied())
+    }
+
+    /// Number of blocks.
+    pub fn block_count(&self) -> usize {
+        self.blocks.len()
+    }
+
+    /// The ranks, increasing.
+    pub fn ranks(&self) -> impl Iterator<Item = u32> + '_ {
+        self.blocks
+            .iter()
+            .zip(self.masks.iter())
+            .flat_map(|(&b, &m)| Bits(m).map(move |i| b << 6 | i))
+    }
+
+    /// The element ids, in increasing rank.
+    pub fn ids<'a>(&'a self, order: &'a SpatialOrder) -> impl Iterator<Item = u32> + 'a {
+        self.ranks().map(|r| order.element(r))
+    }
+
+    /// Whether the set meets `bitmap`, whose word b holds ranks 64b..64b + 63.
+    pub fn meets(&self, bitmap: &RankBitmap) -> bool {
+        self.blocks
+            .iter()
+            .zip(self.masks.iter())
+            .any(|(&b, &m)| bitmap.words[b as usize] & m != 0)
+    }
+
+    /// Bytes held.
+    pub fn bytes(&self) -> usize {
+        12 * self.blocks.len()
+    }
+}
+
+/// The set bits of a word, lowest first.
+#[derive(Clone, Copy, Debug)]
+pub struct Bits(pub u64);
+
+impl Iterator for Bits {
+    type Item = u32;
+
+    #[inline]
+    fn next(&mut self) -> Option<u32> {
+        if self.0 == 0 {
+            return None;
+        }
+        let i = self.0.trailing_zeros();
+        self.0 &= self.0 - 1;
+        Some(i)
+    }
+}
+
+/// A bitmap over ranks that clears in time proportional to what was inserted.
+#[derive(Clone, Debug, Default)]
+pub struct RankBitmap {
+    words: Vec<u64>,
+    used: Vec<u32>,
+}
+
+impl RankBitmap {
+    /// An empty bitmap over ranks `0..len`.
+    pub fn new(len: usize) -> Self {
+        RankBitmap {
+            words: vec![0; len.div_ceil(64)],
+            used: Vec::new(),
+        }
+    }
+
+    /// Adds rank `r`.
+    pub fn insert(&mut self, r: u32) {
+        let w = &mut self.words[(r >> 6) as usize];
+        if *w == 0 {
+            self.used.push(r >> 6);
+        }
+        *w |= 1 << (r & 63);
+    }
+
+    /// Adds every rank of `set`.
+    pub fn insert_set(&mut self, set: &BlockSet) {
+        for (b, m) in set.blocks() {
+            let w = &mut self.words[b as usize];
+            if *w == 0 {
+                self.used.push(b);
+            }
+            *w |= m;
+        }
+    }
+
+    /// The ranks of block `b` in the bitmap, as a mask.
+    #[inline]
+    pub fn word(&self, b: u32) -> u64 {
+        self.words[b as usize]
+    }
+
+    /// Empties the bitmap.
+    pub fn clear(&mut self) {
+        for &b in &self.used {
+            self.words[b as usize] = 0;
+        }
+        self.used.clear();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::DVec3;
+
+    fn grid(n: usize) -> Vec<DVec3> {
+        (0..n * n)
+            .map(|i| DVec3::new((i % n) as f64, (i / n) as f64, 0.0))
+            .collect()
+    }
+
+    #[test]
+    fn morton_is_a_permutation() {
+        let mut points = grid(20);
+        points[7] = DVec3::NAN;
+        let order = SpatialOrder::morton(points.iter().copied());
+        let mut seen = vec![false; points.len()];
+        for id in 0..points.len() as u32 {
+            assert_eq!(order.element(order.rank(id)), id);
+            seen[order.rank(id) as usize] = true;
+        }
+        assert!(seen.iter().all(|&s| s));
+    }
+
+    #[test]
+    fn block_set_round_trip_and_meets() {
+        let points = grid(40);
+        let order = SpatialOrder::morton(points.iter().copied());
+        // A 10 × 10 patch, listed twice and out of order.
+        let mut ids: Vec<u32> = (0..1600u32)
+            .filter(|&i| (5..15).contains(&(i % 40)) && (20..30).contains(&(i / 40)))
+            .collect();
+        ids.reverse();
+        ids.extend(ids.clone());
+        let mut builder = BlockBuilder::default();
+        let set = builder.build(&order, &ids);
+        assert_eq!(set.len(), 100);
+        let mut got: Vec<u32> = set.ids(&order).collect();
+        let ranks: Vec<u32> = set.ranks().collect();
+        assert!(ranks.windows(2).all(|w| w[0] < w[1]));
+        got.sort_unstable();
+        let mut want = ids.clone();
+        want.sort_unstable();
+        want.dedup();
+        assert_eq!(got, want);
+        // Locality: a 10 × 10 patch needs far fewer blocks than elements.
+        assert!(set.bytes() < 12 * 16, "{} bytes", set.bytes());
+        let mut bitmap = RankBitmap::new(order.len());
+        bitmap.insert(order.rank(0));
+        assert!(!set.meets(&bitmap));
+        bitmap.insert(order.rank(want[37]));
+        assert!(set.meets(&bitmap));
+        bitmap.clear();
+        assert!(!set.meets(&bitmap));
+        // The builder is reusable.
+        assert_eq!(builder.build(&order, &ids[..1]).len(), 1);
+    }
+}
