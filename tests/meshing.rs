@@ -261,17 +261,81 @@ fn every_shared_mesh_gives_a_valid_polygon_mesh() {
         assert_eq!(creases_inside_regions(&p, &m, 30.0), 0, "{what}");
         if converged {
             let q = quality(&p, &m, 15.0);
-            // Known shortfall, reported on issue 4: on torus.stl the paper's greedy (eager order,
-            // which the lazy re-costing reproduces exactly) leaves regions that the partition grows
-            // past ε: 93.4% of the area is within ε of its nearest polygon (95.0% of its own
-            // region). The issue's 95% holds on every other shared mesh; the torus is held to
-            // what it reaches so that a regression still fails.
-            let required = if what.ends_with("torus.stl") {
-                0.93
-            } else {
-                0.95
-            };
-            assert!(q.area_fraction_within_epsilon >= required, "{what}: {q:?}");
+            // torus.stl needs the tolerance refinement (93.8% without it, 96.1% with it).
+            assert!(q.area_fraction_within_epsilon >= 0.95, "{what}: {q:?}");
         }
     }
+}
+
+/// Stray area fractions of the regions of `m` of at least `min_facets` facets: the area of the
+/// region's facets beyond ε of its polygon's Newell normal over the region's area.
+fn stray_fractions(p: &Prepared, m: &Meshing, epsilon_deg: f64, min_facets: usize) -> Vec<f64> {
+    let input = p.input();
+    let cos_eps = epsilon_deg.to_radians().cos();
+    let (offsets, ids) = m.partition.facets_by_region();
+    (0..m.partition.region_count())
+        .filter(|&r| (offsets[r + 1] - offsets[r]) as usize >= min_facets)
+        .map(|r| {
+            let n = m.extraction.mesh.newell_normal(r);
+            let (mut area, mut stray) = (0.0, 0.0);
+            for &f in &ids[offsets[r] as usize..offsets[r + 1] as usize] {
+                let g = &input.geometry[f as usize];
+                area += g.area;
+                if g.normal.dot(n) < cos_eps {
+                    stray += g.area;
+                }
+            }
+            stray / area
+        })
+        .collect()
+}
+
+/// The tolerance refinement on torus.stl at ε = 15°: without it some polygons have more than
+/// 15% of their area beyond ε of their normal and the whole mesh stays under 95% within ε; with it
+/// (the default) the split regions bring the fraction over 95%, every polygon is valid, and no
+/// region of 8 facets or more keeps more than 15% stray area unless every round was used.
+/// On a box it does nothing.
+#[test]
+fn tolerance_refinement_splits_straying_regions() {
+    use rectmesh::meshing::refine::RefineParams;
+    let Some(path) = common::mesh_path("torus.stl") else {
+        return;
+    };
+    let p = Prepared::new(rectmesh::io::load(&path).unwrap().mesh, 15.0, 2);
+    let input = p.input();
+    let mut g = Greedy::new(&input, DecompositionParams::default());
+    g.run(&input);
+    let generators = g.generator_facets();
+    let off = MeshingParams {
+        refine: RefineParams {
+            rounds: 0,
+            ..RefineParams::default()
+        },
+        ..MeshingParams::default()
+    };
+    let before = mesh(&input, &generators, &off);
+    let after = mesh(&input, &generators, &MeshingParams::default());
+    assert_eq!(before.refine.splits, 0);
+    assert!(after.refine.splits > 0, "{:?}", after.refine);
+    assert_valid(&p, &after, "torus.stl refined");
+    let worst = |m: &Meshing| {
+        stray_fractions(&p, m, 15.0, 8)
+            .into_iter()
+            .fold(0.0f64, f64::max)
+    };
+    assert!(worst(&before) > 0.15, "{}", worst(&before));
+    let defaults = RefineParams::default();
+    assert!(
+        after.refine.rounds == defaults.rounds || worst(&after) <= defaults.max_stray_fraction,
+        "{:?}: worst {}",
+        after.refine,
+        worst(&after)
+    );
+    let (qb, qa) = (quality(&p, &before, 15.0), quality(&p, &after, 15.0));
+    assert!(qb.area_fraction_within_epsilon < 0.95, "{qb:?}");
+    assert!(qa.area_fraction_within_epsilon >= 0.95, "{qa:?}");
+    assert!(after.mesh.polygons.len() > before.mesh.polygons.len());
+
+    let (_, boxed) = remesh(shape(Shape::Box, 6, 0.0), 15.0);
+    assert_eq!(boxed.refine.splits, 0);
 }

@@ -3,11 +3,13 @@
 //! [`partition`] floods the surface from the placed generators (an anisotropic discrete Voronoi
 //! partition) and repairs regions into topological disks; [`extract`] builds the polygon mesh
 //! induced by the partition and its meta-vertices; [`collapse`] removes short edges in the local
-//! metric; [`quality`] measures any polygon mesh against a reference surface.
+//! metric; [`refine`] splits regions that stray beyond ε from their polygon; [`quality`] measures
+//! any polygon mesh against a reference surface.
 pub mod collapse;
 pub mod extract;
 pub mod partition;
 pub mod quality;
+pub mod refine;
 
 use crate::PolyMesh;
 use crate::decomposition::DecompositionInput;
@@ -15,6 +17,7 @@ use crate::metric::FacetMetric;
 use collapse::{CollapseInput, CollapseStats, collapse_short_edges};
 use extract::{Extraction, ExtractionStats, extract};
 use partition::{Partition, PartitionParams, partition};
+use refine::{RefineParams, RefineStats, refine_to_tolerance};
 
 /// Parameters of the meshing stage.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -24,6 +27,8 @@ pub struct MeshingParams {
     /// β: edges shorter than β in the local metric (unit = the rectangle's half-side) are
     /// collapsed. Default 0.25; 0 disables the collapse.
     pub beta: f64,
+    /// The tolerance refinement: regions straying beyond ε from their polygon are split.
+    pub refine: RefineParams,
 }
 
 impl Default for MeshingParams {
@@ -31,6 +36,7 @@ impl Default for MeshingParams {
         MeshingParams {
             partition: PartitionParams::default(),
             beta: 0.25,
+            refine: RefineParams::default(),
         }
     }
 }
@@ -48,6 +54,8 @@ pub struct Meshing {
     pub mesh_vertex: Vec<u32>,
     /// What the collapse did.
     pub collapse: CollapseStats,
+    /// What the tolerance refinement did.
+    pub refine: RefineStats,
 }
 
 impl Meshing {
@@ -59,11 +67,13 @@ impl Meshing {
 
 /// Partition, extraction and short-edge collapse from the generator facets `generators`.
 pub fn mesh(input: &DecompositionInput<'_>, generators: &[u32], params: &MeshingParams) -> Meshing {
-    let partition = partition(input, generators, &params.partition);
-    let extraction = extract(input.positions, input.triangles, input.topology, &partition);
+    let mut partition = partition(input, generators, &params.partition);
+    let mut extraction = extract(input.positions, input.triangles, input.topology, &partition);
+    let refine = refine_to_tolerance(input, &mut partition, &mut extraction, &params.refine);
     let mut out = Meshing {
         partition,
         extraction,
+        refine,
         ..Meshing::default()
     };
     recollapse(input, &mut out, params.beta);

@@ -313,7 +313,7 @@ pub fn disk_regions(
 }
 
 /// Splits non-disk regions until every region is a disk.
-fn repair_disks(input: &DecompositionInput<'_>, p: &mut Partition) {
+pub(crate) fn repair_disks(input: &DecompositionInput<'_>, p: &mut Partition) {
     let n = input.geometry.len();
     let neighbors = &input.topology.neighbors;
     let mut hops = vec![0u32; n];

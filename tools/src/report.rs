@@ -30,6 +30,8 @@ pub struct MeshingSummary {
     pub repairs: rectmesh::meshing::partition::PartitionRepairs,
     pub extraction: rectmesh::meshing::extract::ExtractionStats,
     pub collapse: rectmesh::meshing::collapse::CollapseStats,
+    /// What the tolerance refinement split (`rounds`, `splits`).
+    pub refine: rectmesh::meshing::refine::RefineStats,
 }
 
 /// The `output` object: the quality figures of the polygon mesh and where it was written.

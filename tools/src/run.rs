@@ -216,6 +216,7 @@ fn run_pipeline(run: RunInput) -> Result<RunOutcome, CliError> {
                 repairs: m.partition.repairs,
                 extraction: m.extraction.stats,
                 collapse: m.collapse,
+                refine: m.refine,
             };
             let output = OutputReport {
                 path: None,
