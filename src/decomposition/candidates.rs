@@ -14,6 +14,7 @@
 //! O(N) where Σ|C| would be quadratic.
 
 use crate::components::FacetGeometry;
+use crate::decomposition::blockset::BlockBuilder;
 use crate::epoch::EpochSet;
 use crate::metric::FacetMetric;
 use crate::topology::{NO_FACET, Topology};
@@ -102,6 +103,32 @@ impl FloodScratch {
     }
 }
 
+/// d∞ to Γ in a metric with the reciprocal scales precomputed: max(|Γp·u|/‖u‖², |Γp·v|/‖v‖²)
+/// as max(|Γp·û|, |Γp·v̂|) with û = u/‖u‖², v̂ = v/‖v‖² (the floods evaluate it per facet and
+/// vertex; it agrees with [`FacetMetric::linf`] to a few ulps).
+#[derive(Clone, Copy, Debug)]
+struct LinfFrame {
+    center: DVec3,
+    u: DVec3,
+    v: DVec3,
+}
+
+impl LinfFrame {
+    fn new(m: &FacetMetric) -> Self {
+        LinfFrame {
+            center: m.center,
+            u: m.u / m.u.length_squared(),
+            v: m.v / m.v.length_squared(),
+        }
+    }
+
+    #[inline]
+    fn linf(&self, p: DVec3) -> f64 {
+        let d = p - self.center;
+        d.dot(self.u).abs().max(d.dot(self.v).abs())
+    }
+}
+
 /// C(g) into `out` (facet ids in flood order, deterministic) for the candidate of facet `g`.
 pub fn covering_set(
     input: &DecompositionInput<'_>,
@@ -109,7 +136,7 @@ pub fn covering_set(
     scratch: &mut FloodScratch,
     out: &mut Vec<u32>,
 ) {
-    let m = &input.metrics[g as usize];
+    let m = LinfFrame::new(&input.metrics[g as usize]);
     let ng = input.geometry[g as usize].normal;
     out.clear();
     scratch.facets.clear();
@@ -139,7 +166,8 @@ pub fn vertex_cover(
     scratch: &mut FloodScratch,
     out: &mut Vec<u32>,
 ) {
-    let m = &input.metrics[g as usize];
+    let m = LinfFrame::new(&input.metrics[g as usize]);
+    let normal = input.metrics[g as usize].normal;
     out.clear();
     scratch.vertices.clear();
     for &h in covering {
@@ -165,7 +193,7 @@ pub fn vertex_cover(
                 continue;
             }
             let gk = &input.geometry[k as usize];
-            if gk.normal.dot(m.normal) > 0.0 && m.linf(gk.centroid) <= 2.0 {
+            if gk.normal.dot(normal) > 0.0 && m.linf(gk.centroid) <= 2.0 {
                 scratch.second.insert(k);
                 scratch.stack.push(k);
             }
@@ -207,6 +235,9 @@ fn rectangles_match(k: &FacetMetric, h: &FacetMetric, tol: f64, cos_normal: f64)
     };
     k.normal.dot(h.normal) >= cos_normal && near(k, h) && near(h, k)
 }
+
+/// What [`Candidates::select_with`] keeps of each candidate: `keep(g, C(g), V₂(g), builder)`.
+pub type KeepSets<'a, T> = dyn Fn(u32, &[u32], &[u32], &mut BlockBuilder) -> T + Sync + 'a;
 
 /// One candidate generator.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -273,8 +304,19 @@ fn outward_aabb(lo: DVec3, hi: DVec3) -> Aabb {
 impl Candidates {
     /// Builds the candidates that `selection` asks for.
     pub fn select(input: &DecompositionInput<'_>, selection: CandidateSelection) -> Self {
+        Candidates::select_with(input, selection, &|_, _, _, _| ()).0
+    }
+
+    /// [`Candidates::select`], also returning `keep(g, C(g), V₂(g), builder)` for each candidate
+    /// (in candidate order) from the lists its construction floods anyway, so that callers that
+    /// store the sets do not flood them again.
+    pub fn select_with<T: Send>(
+        input: &DecompositionInput<'_>,
+        selection: CandidateSelection,
+        keep: &KeepSets<'_, T>,
+    ) -> (Self, Vec<T>) {
         match selection {
-            CandidateSelection::All => Candidates::new(input),
+            CandidateSelection::All => Candidates::all(input, keep),
             CandidateSelection::Net {
                 metric_tolerance,
                 normal_tolerance_deg,
@@ -282,6 +324,7 @@ impl Candidates {
                 input,
                 metric_tolerance,
                 normal_tolerance_deg.to_radians().cos(),
+                keep,
             ),
         }
     }
@@ -289,7 +332,12 @@ impl Candidates {
     /// The metric ε-net of [`CandidateSelection::Net`]: one covering flood per kept candidate
     /// (sequential, as each depends on what earlier ones represent), then their V₂ bounds in
     /// parallel.
-    fn net(input: &DecompositionInput<'_>, tol: f64, cos_normal: f64) -> Self {
+    fn net<T: Send>(
+        input: &DecompositionInput<'_>,
+        tol: f64,
+        cos_normal: f64,
+        keep: &KeepSets<'_, T>,
+    ) -> (Self, Vec<T>) {
         let n = input.geometry.len();
         let nv = input.positions.len();
         let mut order: Vec<u32> = (0..n as u32).collect();
@@ -299,24 +347,60 @@ impl Candidates {
         });
         let mut represented = vec![u32::MAX; n];
         let mut kept: Vec<(u32, u32)> = Vec::new();
-        let mut scratch = FloodScratch::new(n, nv);
-        let mut cov = Vec::new();
-        for f in order {
-            if represented[f as usize] != u32::MAX {
-                continue;
-            }
-            let c = kept.len() as u32;
-            let mine = &input.metrics[f as usize];
-            covering_set(input, f, &mut scratch, &mut cov);
-            represented[f as usize] = c;
-            for &h in &cov {
-                if represented[h as usize] == u32::MAX
-                    && rectangles_match(mine, &input.metrics[h as usize], tol, cos_normal)
-                {
-                    represented[h as usize] = c;
+        // Speculatively in parallel, chunk by chunk: the covering flood of every facet of the chunk
+        // not represented when the chunk starts, with the facets of its C whose rectangles match
+        // (a property of the two metrics alone); then, in order, exactly the sequential rule. A
+        // facet represented by an earlier one of its own chunk wastes its flood, which is rare as
+        // the area order scatters consecutive facets over the surface.
+        const CHUNK: usize = 512;
+        let pool = std::sync::Mutex::new(Vec::new());
+        for chunk in order.chunks(CHUNK) {
+            let floods: Vec<(u32, u32, Vec<u32>)> = chunk
+                .par_chunks(64)
+                .flat_map_iter(|part| {
+                    let taken = pool.lock().expect("scratch pool").pop();
+                    let (mut scratch, mut cov) =
+                        taken.unwrap_or_else(|| (FloodScratch::new(n, nv), Vec::new()));
+                    let out: Vec<(u32, u32, Vec<u32>)> = part
+                        .iter()
+                        .filter(|&&f| represented[f as usize] == u32::MAX)
+                        .map(|&f| {
+                            let mine = &input.metrics[f as usize];
+                            covering_set(input, f, &mut scratch, &mut cov);
+                            let matches = cov
+                                .iter()
+                                .copied()
+                                .filter(|&h| {
+                                    h != f
+                                        && represented[h as usize] == u32::MAX
+                                        && rectangles_match(
+                                            mine,
+                                            &input.metrics[h as usize],
+                                            tol,
+                                            cos_normal,
+                                        )
+                                })
+                                .collect();
+                            (f, cov.len() as u32, matches)
+                        })
+                        .collect();
+                    pool.lock().expect("scratch pool").push((scratch, cov));
+                    out
+                })
+                .collect();
+            for (f, size, matches) in floods {
+                if represented[f as usize] != u32::MAX {
+                    continue;
                 }
+                let c = kept.len() as u32;
+                represented[f as usize] = c;
+                for h in matches {
+                    if represented[h as usize] == u32::MAX {
+                        represented[h as usize] = c;
+                    }
+                }
+                kept.push((f, size));
             }
-            kept.push((f, cov.len() as u32));
         }
         // Candidates in increasing generator-facet order, as `new` lists them.
         let mut by_facet: Vec<u32> = (0..kept.len() as u32).collect();
@@ -333,18 +417,32 @@ impl Candidates {
             })
             .collect();
         let of_facet = represented.iter().map(|&c| index[c as usize]).collect();
-        let (bounds, reach): (Vec<Aabb>, Vec<f64>) = list
+        let per_candidate: Vec<(Aabb, f64, T)> = list
             .par_iter()
             .map_init(
                 || (FloodScratch::new(n, nv), Vec::new(), Vec::new()),
                 |(scratch, cov, verts), cand| {
                     covering_set(input, cand.facet, scratch, cov);
                     vertex_cover(input, cand.facet, cov, scratch, verts);
-                    v2_bounds(input, &input.metrics[cand.facet as usize], verts)
+                    let (aabb, reach) =
+                        v2_bounds(input, &input.metrics[cand.facet as usize], verts);
+                    (
+                        aabb,
+                        reach,
+                        keep(cand.facet, cov, verts, &mut scratch.blocks),
+                    )
                 },
             )
-            .unzip();
-        Candidates::assemble(list, of_facet, bounds, reach)
+            .collect();
+        let mut bounds = Vec::with_capacity(list.len());
+        let mut reach = Vec::with_capacity(list.len());
+        let mut kept = Vec::with_capacity(list.len());
+        for (aabb, r, t) in per_candidate {
+            bounds.push(aabb);
+            reach.push(r);
+            kept.push(t);
+        }
+        (Candidates::assemble(list, of_facet, bounds, reach), kept)
     }
 
     /// The candidates with a BVH over their V₂ bounds.
@@ -370,11 +468,16 @@ impl Candidates {
 
     /// Builds the candidates of every facet (in parallel on the current rayon pool).
     pub fn new(input: &DecompositionInput<'_>) -> Self {
+        Candidates::all(input, &|_, _, _, _| ()).0
+    }
+
+    /// [`Candidates::new`] with the `keep` of [`Candidates::select_with`].
+    fn all<T: Send>(input: &DecompositionInput<'_>, keep: &KeepSets<T>) -> (Self, Vec<T>) {
         let n = input.geometry.len();
         let nv = input.positions.len();
         // Each facet's representative: the smallest facet of its covering set with a bit-identical
         // metric (its own id when none is smaller).
-        let per_facet: Vec<(u32, u32, Aabb, f64)> = (0..n as u32)
+        let per_facet: Vec<(u32, u32, Aabb, f64, Option<T>)> = (0..n as u32)
             .into_par_iter()
             .map_init(
                 || (FloodScratch::new(n, nv), Vec::new(), Vec::new()),
@@ -388,11 +491,12 @@ impl Candidates {
                         .min()
                         .unwrap_or(g);
                     if rep != g {
-                        return (rep, 0, Aabb::empty(), 0.0);
+                        return (rep, 0, Aabb::empty(), 0.0, None);
                     }
                     vertex_cover(input, g, cov, scratch, verts);
                     let (aabb, reach) = v2_bounds(input, mine, verts);
-                    (g, cov.len() as u32, aabb, reach)
+                    let kept = keep(g, cov, verts, &mut scratch.blocks);
+                    (g, cov.len() as u32, aabb, reach, Some(kept))
                 },
             )
             .collect();
@@ -400,8 +504,12 @@ impl Candidates {
         let mut bounds = Vec::new();
         let mut reaches = Vec::new();
         let mut index_of_facet = vec![u32::MAX; n];
-        for (g, &(rep, size, aabb, reach)) in per_facet.iter().enumerate() {
-            if rep == g as u32 {
+        let mut kept = Vec::new();
+        let mut reps = Vec::with_capacity(n);
+        for (g, (rep, size, aabb, reach, t)) in per_facet.into_iter().enumerate() {
+            reps.push(rep);
+            if let Some(t) = t {
+                kept.push(t);
                 index_of_facet[g] = list.len() as u32;
                 list.push(Candidate {
                     facet: g as u32,
@@ -412,11 +520,11 @@ impl Candidates {
             }
         }
         // A representative's own representative is itself, so one hop resolves every facet.
-        let of_facet = per_facet
+        let of_facet = reps
             .iter()
-            .map(|&(rep, ..)| index_of_facet[rep as usize])
+            .map(|&rep| index_of_facet[rep as usize])
             .collect();
-        Candidates::assemble(list, of_facet, bounds, reaches)
+        (Candidates::assemble(list, of_facet, bounds, reaches), kept)
     }
 
     /// Candidates whose V₂ bounds overlap `query`, appended to `out` (unsorted, no duplicates).

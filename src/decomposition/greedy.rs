@@ -14,7 +14,7 @@
 //! Re-costing is exact (eager mode, the paper's semantics) or, by default, a lower bound that is
 //! replaced by the exact cost when it reaches the top ([`Recosting`]): the same operators either way.
 
-use super::blockset::{Bits, BlockSet, MeshOrder, RankBitmap};
+use super::blockset::{Bits, BlockBuilder, BlockSet, MeshOrder, RankBitmap};
 use super::candidates::{
     CandidateSelection, Candidates, DecompositionInput, FloodScratch, covering_set, vertex_cover,
 };
@@ -240,16 +240,28 @@ impl CandidateSets {
         let mut vertices = std::mem::take(&mut scratch.vertex_list);
         covering_set(input, g, scratch, &mut facets);
         vertex_cover(input, g, &facets, scratch, &mut vertices);
-        let m = &input.metrics[g as usize];
-        let sets = CandidateSets {
-            id: c,
-            facets: scratch.blocks.build(&order.facets, &facets),
-            vertices: scratch.blocks.build(&order.vertices, &vertices),
-            frame: CornerFrame::new(input, m),
-        };
+        let sets = Self::from_lists(input, order, c, g, &facets, &vertices, &mut scratch.blocks);
         scratch.facet_list = facets;
         scratch.vertex_list = vertices;
         sets
+    }
+
+    /// The sets of candidate `c` (generator facet `g`) from its flooded lists C and V₂.
+    fn from_lists(
+        input: &DecompositionInput<'_>,
+        order: &MeshOrder,
+        c: u32,
+        g: u32,
+        facets: &[u32],
+        vertices: &[u32],
+        builder: &mut BlockBuilder,
+    ) -> Self {
+        CandidateSets {
+            id: c,
+            facets: builder.build(&order.facets, facets),
+            vertices: builder.build(&order.vertices, vertices),
+            frame: CornerFrame::new(input, &input.metrics[g as usize]),
+        }
     }
 
     /// The facets of C, in increasing rank.
@@ -303,10 +315,24 @@ impl Clone for SetCache {
 }
 
 impl SetCache {
-    fn new(candidates: usize) -> Self {
+    /// A cache holding `sets` (one per candidate, in order) while they fit in
+    /// [`CACHE_CAPACITY`]; the rest are computed on demand.
+    fn filled(sets: Vec<CandidateSets>) -> Self {
+        let mut held = 0;
+        let sets = sets
+            .into_iter()
+            .map(|s| {
+                let cell = OnceLock::new();
+                if held + s.bytes() <= CACHE_CAPACITY {
+                    held += s.bytes();
+                    let _ = cell.set(Arc::new(s));
+                }
+                cell
+            })
+            .collect();
         SetCache {
-            sets: (0..candidates).map(|_| OnceLock::new()).collect(),
-            held: AtomicUsize::new(0),
+            sets,
+            held: AtomicUsize::new(held),
         }
     }
 
@@ -581,8 +607,15 @@ impl Greedy {
 
     /// Candidates of `input` and an empty generator set; the queue is empty.
     fn empty(input: &DecompositionInput<'_>, params: DecompositionParams) -> Self {
-        let candidates = Candidates::select(input, params.candidates);
         let order = MeshOrder::of(input);
+        // The sets of every candidate, from the floods that build the candidates.
+        let (candidates, mut sets) =
+            Candidates::select_with(input, params.candidates, &|g, facets, vertices, builder| {
+                CandidateSets::from_lists(input, &order, u32::MAX, g, facets, vertices, builder)
+            });
+        for (c, s) in sets.iter_mut().enumerate() {
+            s.id = c as u32;
+        }
         let nc = candidates.len();
         let nf = input.geometry.len();
         let nv = input.positions.len();
@@ -593,7 +626,7 @@ impl Greedy {
             placed: vec![false; nc],
             placed_count: 0,
             sets: vec![None; nc],
-            cache: SetCache::new(nc),
+            cache: SetCache::filled(sets),
             addition_sums: SumCache((0..nc).map(|_| Mutex::new(None)).collect()),
             block_stamp: vec![0; blocks],
             applications: 0,
