@@ -20,6 +20,7 @@ use rectmesh::decomposition::{DecompositionInput, DecompositionParams, Greedy};
 use rectmesh::meshing::extract::extract;
 use rectmesh::meshing::partition::partition;
 use rectmesh::meshing::quality::{QualityParams, output_quality};
+use rectmesh::meshing::refine::refine_to_tolerance;
 use rectmesh::meshing::{Meshing, MeshingParams, recollapse};
 use rectmesh::metric::{FacetMetric, MetricInput, MetricParams, compute_metrics};
 use rectmesh::topology::Topology;
@@ -229,7 +230,8 @@ fn metric_digest(metrics: &[FacetMetric]) -> u64 {
     h.finish()
 }
 
-/// Times the meshing stage (issue 4's part of the whole job): partition, extraction, collapse, the
+/// Times the meshing stage (issue 4's part of the whole job): partition, extraction, tolerance
+/// refinement, collapse, the
 /// quality figures and the write of the polygon mesh.
 fn bench_meshing(
     path: &std::path::Path,
@@ -240,14 +242,18 @@ fn bench_meshing(
 ) {
     let params = MeshingParams::default();
     let t0 = Instant::now();
-    let partition = partition(input, generators, &params.partition);
+    let mut partition = partition(input, generators, &params.partition);
     let t_partition = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
-    let extraction = extract(input.positions, input.triangles, input.topology, &partition);
+    let mut extraction = extract(input.positions, input.triangles, input.topology, &partition);
     let t_extract = t1.elapsed().as_secs_f64();
+    let t5 = Instant::now();
+    let refine = refine_to_tolerance(input, &mut partition, &mut extraction, &params.refine);
+    let t_refine = t5.elapsed().as_secs_f64();
     let mut meshing = Meshing {
         partition,
         extraction,
+        refine,
         ..Meshing::default()
     };
     let t2 = Instant::now();
@@ -275,10 +281,12 @@ fn bench_meshing(
         eprintln!("{e}");
     }
     println!(
-        "  meshing {:.3} s (partition {:.3} s, extraction {:.3} s, collapse {:.3} s) | quality {:.3} s | write {:.3} s | {} polygons, near-rectangles {:.2}, within ε {:.3} | peak RSS {:.0} MiB",
-        t_partition + t_extract + t_collapse,
+        "  meshing {:.3} s (partition {:.3} s, extraction {:.3} s, refinement {:.3} s: {} splits, collapse {:.3} s) | quality {:.3} s | write {:.3} s | {} polygons, near-rectangles {:.2}, within ε {:.3} | peak RSS {:.0} MiB",
+        t_partition + t_extract + t_refine + t_collapse,
         t_partition,
         t_extract,
+        t_refine,
+        meshing.refine.splits,
         t_collapse,
         t_quality,
         t_write,
