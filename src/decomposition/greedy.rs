@@ -13,6 +13,13 @@
 //! other operator's cost depends only on coverage and vertex coverage the application did not touch.
 //! Re-costing is exact (eager mode, the paper's semantics) or, by default, a lower bound that is
 //! replaced by the exact cost when it reaches the top ([`Recosting`]): the same operators either way.
+//!
+//! Sets and sums (decision 0008). Every candidate's C and V₂ are kept as block bitmasks over Morton
+//! orders ([`super::blockset`]), handed over by the floods that build the candidates. An addition's
+//! ΔE_f is summed block by block of V₂ (64 consecutive vertex ranks); each block's sum is kept with
+//! the block's application stamp and reused while no vertex of the block has changed state, which
+//! gives the same bits as a fresh evaluation. Lower bounds take the fresh block sums as they are and
+//! ⌊w⌋ on the changed blocks only.
 
 use super::blockset::{Bits, BlockBuilder, BlockSet, MeshOrder, RankBitmap};
 use super::candidates::{
