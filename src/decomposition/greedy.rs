@@ -419,12 +419,29 @@ impl AdditionSums {
     }
 }
 
-/// Per-candidate [`AdditionSums`], refreshed by the parallel evaluations: each candidate is
-/// evaluated by one work item at a time, so its lock is never contended.
-#[derive(Debug, Default)]
-struct SumCache(Vec<Mutex<Option<AdditionSums>>>);
+/// ΔE_f of a placed generator's deletion per vertex of its V₂ (in rank order), with per-block
+/// stamps and sums as in [`AdditionSums`]: a vertex's change depends only on its own state and the
+/// generator, so a block's values hold while its stamp does.
+#[derive(Clone, Debug)]
+struct DeletionChanges {
+    stamps: Box<[u64]>,
+    sums: Box<[f64]>,
+    changes: Box<[f64]>,
+}
 
-impl Clone for SumCache {
+/// Per-candidate cached sums ([`AdditionSums`], [`DeletionChanges`]), refreshed by the parallel
+/// evaluations: each candidate is evaluated by one work item at a time, so its lock is never
+/// contended.
+#[derive(Debug)]
+struct SumCache<T>(Vec<Mutex<Option<T>>>);
+
+impl<T> SumCache<T> {
+    fn new(len: usize) -> Self {
+        SumCache((0..len).map(|_| Mutex::new(None)).collect())
+    }
+}
+
+impl<T: Clone> Clone for SumCache<T> {
     fn clone(&self) -> Self {
         SumCache(
             self.0
@@ -492,7 +509,9 @@ pub struct Greedy {
     /// The spatial orders the candidate sets are stored in.
     order: MeshOrder,
     /// Per candidate, the block sums of its last exact addition evaluation ([`AdditionSums`]).
-    addition_sums: SumCache,
+    addition_sums: SumCache<AdditionSums>,
+    /// Per placed generator, the per-vertex changes of its deletion ([`DeletionChanges`]).
+    deletion_changes: SumCache<DeletionChanges>,
     /// Per block of 64 vertex ranks, the number of applications when a vertex of it last changed
     /// state (0: never).
     block_stamp: Vec<u64>,
@@ -634,7 +653,8 @@ impl Greedy {
             placed_count: 0,
             sets: vec![None; nc],
             cache: SetCache::filled(sets),
-            addition_sums: SumCache((0..nc).map(|_| Mutex::new(None)).collect()),
+            addition_sums: SumCache::new(nc),
+            deletion_changes: SumCache::new(nc),
             block_stamp: vec![0; blocks],
             applications: 0,
             order,
@@ -915,11 +935,17 @@ impl Greedy {
                 }
             }
         }
-        if let Some(r) = rem {
-            for w in r.vertex_ids(&self.order) {
-                if (add.is_none() || !scratch.second_vertices.contains(w)) && !zone_free(w) {
-                    conformity += eval(w, None);
-                }
+        if let (Some(g), Some(r)) = (removed, rem) {
+            if add.is_none() {
+                conformity = self.deletion_conformity(g, r, |_, _| {});
+            } else {
+                // Outside V₂ of the added candidate a vertex changes as in the deletion alone.
+                let second = &scratch.second_vertices;
+                self.deletion_conformity(g, r, |w, change| {
+                    if !second.contains(w) && !zone_free(w) {
+                        conformity += change;
+                    }
+                });
             }
         }
         Cost {
@@ -944,6 +970,53 @@ impl Greedy {
                 sums.stamps[i] = stamp;
             }
             total += sums.sums[i];
+        }
+        total
+    }
+
+    /// ΔE_f of deleting the placed generator `g` (sets `r`): the sum over the blocks of V₂, in rank
+    /// order, of each block's vertex changes (0 where the vertex is zone-free), reusing g's
+    /// [`DeletionChanges`] for blocks whose stamp has not moved. `each(w, change)` sees every vertex
+    /// of V₂ in rank order.
+    fn deletion_conformity(
+        &self,
+        g: u32,
+        r: &CandidateSets,
+        mut each: impl FnMut(u32, f64),
+    ) -> f64 {
+        let mut slot = self.deletion_changes.0[g as usize]
+            .lock()
+            .expect("sum cache");
+        let d = slot.get_or_insert_with(|| DeletionChanges {
+            stamps: vec![u64::MAX; r.vertices.block_count()].into(),
+            sums: vec![0.0; r.vertices.block_count()].into(),
+            changes: vec![0.0; r.vertices.len()].into(),
+        });
+        let mut total = 0.0;
+        let mut at = 0;
+        for (i, (b, mask)) in r.vertices.blocks().enumerate() {
+            let stamp = self.block_stamp[b as usize];
+            let changes = &mut d.changes[at..at + mask.count_ones() as usize];
+            if d.stamps[i] != stamp {
+                let mut sum = 0.0;
+                for (c, bit) in changes.iter_mut().zip(Bits(mask)) {
+                    let w = self.order.vertices.element(b << 6 | bit);
+                    *c = if self.zone_free(w) {
+                        0.0
+                    } else {
+                        let change = self.vertex_change(w, Some(g), None);
+                        sum += change;
+                        change
+                    };
+                }
+                d.sums[i] = sum;
+                d.stamps[i] = stamp;
+            }
+            for (&c, bit) in changes.iter().zip(Bits(mask)) {
+                each(self.order.vertices.element(b << 6 | bit), c);
+            }
+            total += d.sums[i];
+            at += changes.len();
         }
         total
     }
@@ -1048,18 +1121,11 @@ impl Greedy {
         let coverage = self.deletion_coverage(&rem);
         scratch.removed_vertices.clear();
         scratch.delta.resize(input.positions.len(), 0.0);
-        let mut conformity = 0.0;
-        for w in rem.vertex_ids(&self.order) {
-            scratch.removed_vertices.insert(w);
-            let change = if self.zone_free(w) {
-                0.0
-            } else {
-                let change = self.vertex_change(w, Some(g), None);
-                conformity += change;
-                change
-            };
-            scratch.delta[w as usize] = change;
-        }
+        let (removed_vertices, delta) = (&mut scratch.removed_vertices, &mut scratch.delta);
+        let conformity = self.deletion_conformity(g, &rem, |w, change| {
+            removed_vertices.insert(w);
+            delta[w as usize] = change;
+        });
         let deletion = Cost {
             coverage,
             conformity,
