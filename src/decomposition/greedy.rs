@@ -19,7 +19,9 @@
 //! ΔE_f is summed block by block of V₂ (64 consecutive vertex ranks); each block's sum is kept with
 //! the block's application stamp and reused while no vertex of the block has changed state, which
 //! gives the same bits as a fresh evaluation. Lower bounds take the fresh block sums as they are and
-//! ⌊w⌋ on the changed blocks only.
+//! ⌊w⌋ on the changed blocks only. A placed generator's deletion keeps its per-vertex changes the
+//! same way; its exact deletion cost, its relocation bounds and the deletion side of its exact
+//! relocation evaluations read them.
 
 use super::blockset::{Bits, BlockBuilder, BlockSet, MeshOrder, RankBitmap};
 use super::candidates::{
