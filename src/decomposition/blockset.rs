@@ -74,14 +74,6 @@ impl SpatialOrder {
         SpatialOrder { rank, element }
     }
 
-    /// The identity order of `len` elements.
-    pub fn identity(len: usize) -> Self {
-        SpatialOrder {
-            rank: (0..len as u32).collect(),
-            element: (0..len as u32).collect(),
-        }
-    }
-
     /// Number of elements.
     pub fn len(&self) -> usize {
         self.element.len()
