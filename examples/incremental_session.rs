@@ -49,12 +49,16 @@ fn main() {
         .map(|(v, p)| (VertexId(v as u32), *p + p.normalize() * (0.02 * radius)))
         .collect();
 
+    let decomposition_seconds_before = session.decomposition().seconds;
     let start = Instant::now();
     let edited = session.move_vertices(&moves).expect("valid moves");
     session.run();
     let seconds_incremental = start.elapsed().as_secs_f64();
     let report = *session.world().resource::<MetricReport>();
     let metric_recomputed = report.recomputed;
+    let metric_seconds = report.seconds;
+    let decomposition_seconds = session.decomposition().seconds - decomposition_seconds_before;
+    let meshing_seconds = session.meshing().seconds;
     let greedy = session.decomposition().greedy.as_ref().expect("converged");
     let operators_recosted = greedy.recosted();
     let result = session.result().expect("a result");
@@ -84,6 +88,11 @@ fn main() {
         "polygons_from_scratch": scratch.mesh.polygons.len(),
         "seconds_first_run": seconds_first,
         "seconds_incremental": seconds_incremental,
+        "seconds_incremental_stages": {
+            "metric": metric_seconds,
+            "decomposition": decomposition_seconds,
+            "meshing": meshing_seconds,
+        },
         "seconds_from_scratch": seconds_from_scratch,
     });
     println!("{line}");

@@ -5,7 +5,7 @@ mod common;
 use glam::DVec3;
 use rectmesh::TriMesh;
 use rectmesh::components::{FacetGeometry, FacetId, VertexId};
-use rectmesh::decomposition::DecompositionInput;
+use rectmesh::decomposition::{Candidates, DecompositionInput, EnergyParams, energy_from_scratch};
 use rectmesh::metric::FacetMetric;
 use rectmesh::shapes::{Shape, ShapeParams, generate};
 use rectmesh_systems::metric::MetricReport;
@@ -392,7 +392,30 @@ fn a_local_edit_recomputes_few_metrics_exactly() {
         "{} of {n} facets recomputed",
         report.recomputed
     );
-    assert_eq!(session.decomposition().warm_starts, 1);
+    // The greedy took the edit incrementally: its candidates are those of a fresh start, and its
+    // tracked energies those of its generators evaluated from scratch.
+    assert_eq!(session.decomposition().warm_starts, 0);
+    assert_eq!(session.decomposition().edits, 1);
+    {
+        let input = reference.input();
+        let greedy = session.decomposition().greedy.as_ref().unwrap();
+        let fresh = Candidates::new(&input);
+        let kept = greedy.candidates();
+        assert_eq!(kept.list, fresh.list);
+        assert_eq!(kept.of_facet, fresh.of_facet);
+        assert_eq!(kept.reach, fresh.reach);
+        for (c, (a, b)) in kept.bounds.iter().zip(&fresh.bounds).enumerate() {
+            assert_eq!((a.min, a.max), (b.min, b.max), "V₂ bounds of candidate {c}");
+        }
+        let (ev, ef) = energy_from_scratch(
+            &input,
+            kept,
+            &EnergyParams::default(),
+            &greedy.generators(),
+        );
+        assert_eq!(greedy.coverage_energy(), ev);
+        assert!((greedy.conformity_energy() - ef).abs() <= 1e-9 * ef.max(1.0));
+    }
     assert_locally_optimal(&mut session);
 
     let result = session.result().unwrap();

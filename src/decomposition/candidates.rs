@@ -301,6 +301,37 @@ fn outward_aabb(lo: DVec3, hi: DVec3) -> Aabb {
     )
 }
 
+/// What the construction flood of one facet g finds: its representative (the smallest facet of
+/// C(g) with a bit-identical metric, g itself when none is smaller) and, when g represents itself,
+/// |C(g)|, the bounds and reach of V₂(g) and what `keep` keeps of its sets.
+type FacetFlood<T> = (u32, u32, Aabb, f64, Option<T>);
+
+/// The construction flood of facet `g` ([`FacetFlood`]).
+fn flood_facet<T>(
+    input: &DecompositionInput<'_>,
+    g: u32,
+    scratch: &mut FloodScratch,
+    cov: &mut Vec<u32>,
+    verts: &mut Vec<u32>,
+    keep: &KeepSets<'_, T>,
+) -> FacetFlood<T> {
+    covering_set(input, g, scratch, cov);
+    let mine = &input.metrics[g as usize];
+    let rep = cov
+        .iter()
+        .copied()
+        .filter(|&h| input.metrics[h as usize] == *mine)
+        .min()
+        .unwrap_or(g);
+    if rep != g {
+        return (rep, 0, Aabb::empty(), 0.0, None);
+    }
+    vertex_cover(input, g, cov, scratch, verts);
+    let (aabb, reach) = v2_bounds(input, mine, verts);
+    let kept = keep(g, cov, verts, &mut scratch.blocks);
+    (g, cov.len() as u32, aabb, reach, Some(kept))
+}
+
 impl Candidates {
     /// Builds the candidates that `selection` asks for.
     pub fn select(input: &DecompositionInput<'_>, selection: CandidateSelection) -> Self {
@@ -477,27 +508,11 @@ impl Candidates {
         let nv = input.positions.len();
         // Each facet's representative: the smallest facet of its covering set with a bit-identical
         // metric (its own id when none is smaller).
-        let per_facet: Vec<(u32, u32, Aabb, f64, Option<T>)> = (0..n as u32)
+        let per_facet: Vec<FacetFlood<T>> = (0..n as u32)
             .into_par_iter()
             .map_init(
                 || (FloodScratch::new(n, nv), Vec::new(), Vec::new()),
-                |(scratch, cov, verts), g| {
-                    covering_set(input, g, scratch, cov);
-                    let mine = &input.metrics[g as usize];
-                    let rep = cov
-                        .iter()
-                        .copied()
-                        .filter(|&h| input.metrics[h as usize] == *mine)
-                        .min()
-                        .unwrap_or(g);
-                    if rep != g {
-                        return (rep, 0, Aabb::empty(), 0.0, None);
-                    }
-                    vertex_cover(input, g, cov, scratch, verts);
-                    let (aabb, reach) = v2_bounds(input, mine, verts);
-                    let kept = keep(g, cov, verts, &mut scratch.blocks);
-                    (g, cov.len() as u32, aabb, reach, Some(kept))
-                },
+                |(scratch, cov, verts), g| flood_facet(input, g, scratch, cov, verts, keep),
             )
             .collect();
         let mut list = Vec::new();
@@ -525,6 +540,92 @@ impl Candidates {
             .map(|&rep| index_of_facet[rep as usize])
             .collect();
         (Candidates::assemble(list, of_facet, bounds, reaches), kept)
+    }
+
+    /// The candidates of `input` after an edit, from `self` (the candidates before it) and
+    /// `reflood`, the sorted facets whose flood may have changed, made of whole candidates
+    /// ([`super::edit::reflood_set`]): the other candidates are kept as they are and those facets
+    /// are flooded again, so the result equals [`Candidates::new`] on `input`. Also returns the
+    /// new index of each old candidate (`u32::MAX`: rebuilt) and, for each new or rebuilt
+    /// candidate, its index and what `keep` keeps of its sets.
+    pub fn rebuilt<T: Send>(
+        &self,
+        input: &DecompositionInput<'_>,
+        reflood: &[u32],
+        keep: &KeepSets<'_, T>,
+    ) -> (Self, Vec<u32>, Vec<(u32, T)>) {
+        let n = input.geometry.len();
+        let nv = input.positions.len();
+        let mut again = vec![false; n];
+        for &f in reflood {
+            again[f as usize] = true;
+        }
+        let floods: Vec<FacetFlood<T>> = reflood
+            .par_iter()
+            .map_init(
+                || (FloodScratch::new(n, nv), Vec::new(), Vec::new()),
+                |(scratch, cov, verts), &g| flood_facet(input, g, scratch, cov, verts, keep),
+            )
+            .collect();
+        // Kept candidates and new representatives, merged in generator-facet order.
+        let mut fresh: Vec<(u32, u32, Aabb, f64, T)> = Vec::new();
+        let mut reps = Vec::with_capacity(reflood.len());
+        for (&g, (rep, size, aabb, reach, t)) in reflood.iter().zip(floods) {
+            reps.push(rep);
+            if let Some(t) = t {
+                fresh.push((g, size, aabb, reach, t));
+            }
+        }
+        let capacity = self.len() + fresh.len();
+        let mut list = Vec::with_capacity(capacity);
+        let mut bounds = Vec::with_capacity(capacity);
+        let mut reaches = Vec::with_capacity(capacity);
+        let mut remap = vec![u32::MAX; self.len()];
+        let mut made = Vec::with_capacity(fresh.len());
+        let mut index_of_facet = vec![u32::MAX; n];
+        let mut fresh = fresh.into_iter().peekable();
+        let mut old = (0..self.len())
+            .filter(|&c| !again[self.list[c].facet as usize])
+            .peekable();
+        loop {
+            let take_old = match (old.peek(), fresh.peek()) {
+                (Some(&c), Some(f)) => self.list[c].facet < f.0,
+                (Some(_), None) => true,
+                (None, Some(_)) => false,
+                (None, None) => break,
+            };
+            let at = list.len() as u32;
+            if take_old {
+                let c = old.next().expect("peeked");
+                remap[c] = at;
+                list.push(self.list[c]);
+                bounds.push(self.bounds[c]);
+                reaches.push(self.reach[c]);
+            } else {
+                let (g, size, aabb, reach, t) = fresh.next().expect("peeked");
+                list.push(Candidate {
+                    facet: g,
+                    covering_size: size,
+                });
+                bounds.push(aabb);
+                reaches.push(reach);
+                made.push((at, t));
+            }
+            index_of_facet[list[at as usize].facet as usize] = at;
+        }
+        let mut of_facet: Vec<u32> = self
+            .of_facet
+            .iter()
+            .map(|&c| remap[c as usize])
+            .collect();
+        for (&g, rep) in reflood.iter().zip(reps) {
+            of_facet[g as usize] = index_of_facet[rep as usize];
+        }
+        (
+            Candidates::assemble(list, of_facet, bounds, reaches),
+            remap,
+            made,
+        )
     }
 
     /// Candidates whose V₂ bounds overlap `query`, appended to `out` (unsorted, no duplicates).

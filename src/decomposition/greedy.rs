@@ -27,6 +27,7 @@ use super::blockset::{Bits, BlockBuilder, BlockSet, MeshOrder, RankBitmap};
 use super::candidates::{
     CandidateSelection, Candidates, DecompositionInput, FloodScratch, covering_set, vertex_cover,
 };
+use super::edit::{SurfaceEdit, reflood_set};
 use super::energy::{CornerFrame, CornerView, EnergyParams, Isolation, pair_term, vertex_energy};
 use crate::rng::mix;
 use rayon::prelude::*;
@@ -497,6 +498,22 @@ pub struct StepOutcome {
     pub recosted: usize,
 }
 
+/// What [`Greedy::edit`] did.
+#[derive(Clone, Debug, Default)]
+pub struct EditOutcome {
+    /// Facets flooded again.
+    pub reflooded: usize,
+    /// Candidates built anew (rebuilt or new).
+    pub rebuilt: usize,
+    /// The placed generators removed because their candidate was rebuilt, by their indices
+    /// before the edit.
+    pub removed: Vec<u32>,
+    /// The index after the edit of each candidate before it (`u32::MAX`: rebuilt).
+    pub remap: Vec<u32>,
+    /// The facets whose coverage and the vertices whose conformity the removals changed.
+    pub change: Change,
+}
+
 /// The greedy optimisation state: generators, coverage, vertex coverage, energies and the queue.
 #[derive(Clone, Debug)]
 pub struct Greedy {
@@ -631,6 +648,225 @@ impl Greedy {
         self.converged = false;
         let ops = self.all_operators();
         self.recost(input, &ops, true);
+    }
+
+    /// Brings the state up to date with an edit of the surface (`notes/algorithm.md` §7) and
+    /// resumes: `input` is the surface after the edit, `edit` says what changed.
+    ///
+    /// Only the facets whose construction flood may have changed are flooded again
+    /// ([`reflood_set`]); the candidates they induce are rebuilt and every other candidate keeps
+    /// its sets, sums and queue entries, so the candidates equal those of a fresh start on `input`.
+    /// Placed generators of rebuilt candidates are removed (a moved vertex is covered by rebuilt
+    /// candidates only, so every remaining view is current); then only the operators whose cost
+    /// can have changed are re-costed: the rebuilt candidates' toggles, the operators of candidates
+    /// whose V₂ meets V₂ of a removed generator, of placed generators whose relocation sample
+    /// changed, and relocations onto any of them. Candidate indices are renumbered (the returned
+    /// [`EditOutcome::remap`]); the log keeps the indices of its time. Convergence is cleared.
+    ///
+    /// A [`CandidateSelection::Net`] depends on the whole surface's order of rectangle areas: with
+    /// it the candidates are rebuilt warm instead ([`Greedy::warm`] from the current generators).
+    pub fn edit(&mut self, input: &DecompositionInput<'_>, edit: &SurfaceEdit) -> EditOutcome {
+        if self.params.candidates != CandidateSelection::All {
+            let facets = self.generator_facets();
+            let removed = self.generators();
+            let old = self.candidates.len();
+            let counters = (self.recosted, self.bounded, self.applications);
+            let (log, counts) = (std::mem::take(&mut self.log), self.counts);
+            *self = Greedy::warm(input, self.params, &facets);
+            (self.log, self.counts) = (log, counts);
+            self.recosted += counters.0;
+            self.bounded += counters.1;
+            return EditOutcome {
+                reflooded: input.geometry.len(),
+                rebuilt: self.candidates.len(),
+                removed,
+                remap: vec![u32::MAX; old],
+                change: Change {
+                    facets: (0..input.geometry.len() as u32).collect(),
+                    vertices: (0..input.positions.len() as u32).collect(),
+                    ..Change::default()
+                },
+            };
+        }
+        let reflood = reflood_set(&self.candidates, input, edit);
+        // The placed generators of rebuilt candidates leave first, on their old sets.
+        let mut rebuilt: Vec<u32> = reflood
+            .iter()
+            .map(|&f| self.candidates.of_facet[f as usize])
+            .collect();
+        rebuilt.sort_unstable();
+        rebuilt.dedup();
+        let mut change = Change::default();
+        let mut removed = Vec::new();
+        let mut removed_bounds = Vec::new();
+        for &c in &rebuilt {
+            if self.placed[c as usize] {
+                self.unplace(c, &mut change);
+                removed.push(c);
+                removed_bounds.push(self.candidates.bounds[c as usize]);
+            }
+        }
+        if !removed.is_empty() {
+            self.settle(&mut change);
+        }
+        let order = &self.order;
+        let (candidates, remap, made) =
+            self.candidates
+                .rebuilt(input, &reflood, &|g, facets, vertices, builder| {
+                    CandidateSets::from_lists(input, order, u32::MAX, g, facets, vertices, builder)
+                });
+        self.renumber(candidates, &remap, made);
+        // Relocation samples read the candidates of C(g): refresh them all (cheap next to a flood).
+        let mut dirty = Vec::new();
+        for g in 0..self.candidates.len() as u32 {
+            if let Some(sets) = self.sets[g as usize].clone() {
+                let targets = self.sample_targets(g, sets.facet_ids(&self.order));
+                if targets != self.targets[g as usize] {
+                    self.targets[g as usize] = targets;
+                    dirty.push(g);
+                }
+            }
+        }
+        for s in &mut self.sources {
+            s.clear();
+        }
+        for g in 0..self.candidates.len() {
+            for &t in &self.targets[g] {
+                self.sources[t as usize].push(g as u32);
+            }
+        }
+        // Candidates whose V₂ meets V₂ of a removed generator (BVH hits on the old boxes, whose
+        // unmoved vertices are where they were, then the exact filter).
+        let mut near = Vec::new();
+        for b in &removed_bounds {
+            self.candidates.overlapping(b, &mut near);
+        }
+        near.sort_unstable();
+        near.dedup();
+        self.retain_touching(input, &change.vertices, &mut near);
+        dirty.extend(near);
+        // The candidates built anew have no queue entries yet.
+        let fresh: Vec<u32> = {
+            let mut kept = vec![false; self.candidates.len()];
+            for &c in &remap {
+                if c != u32::MAX {
+                    kept[c as usize] = true;
+                }
+            }
+            (0..self.candidates.len() as u32)
+                .filter(|&c| !kept[c as usize])
+                .collect()
+        };
+        let rebuilt_count = fresh.len();
+        dirty.extend(fresh);
+        dirty.sort_unstable();
+        dirty.dedup();
+        let ops = self.operators_of(&dirty);
+        self.recost(input, &ops, true);
+        self.converged = false;
+        EditOutcome {
+            reflooded: reflood.len(),
+            rebuilt: rebuilt_count,
+            removed,
+            remap,
+            change,
+        }
+    }
+
+    /// Replaces the candidates by `candidates` after an edit: `remap` gives the new index of each
+    /// old candidate (`u32::MAX`: gone, and unplaced), `made` the sets of the new ones. Every
+    /// per-candidate array, the views in the vertex states and the queue entries follow.
+    fn renumber(
+        &mut self,
+        candidates: Candidates,
+        remap: &[u32],
+        made: Vec<(u32, CandidateSets)>,
+    ) {
+        let nc = candidates.len();
+        let mut placed = vec![false; nc];
+        let mut sets: Vec<Option<Arc<CandidateSets>>> = vec![None; nc];
+        let cells: Vec<OnceLock<Arc<CandidateSets>>> = (0..nc).map(|_| OnceLock::new()).collect();
+        let mut addition_sums = SumCache::new(nc);
+        let mut deletion_changes = SumCache::new(nc);
+        let mut version = vec![0u32; nc];
+        let mut targets = vec![Vec::new(); nc];
+        let old_cells = std::mem::take(&mut self.cache.sets);
+        let mut old_sums = std::mem::take(&mut self.addition_sums.0).into_iter();
+        let mut old_deletions = std::mem::take(&mut self.deletion_changes.0).into_iter();
+        for (c, mut cell) in old_cells.into_iter().enumerate() {
+            let sums = old_sums.next().and_then(|m| m.into_inner().ok()).flatten();
+            let deletion = old_deletions.next().and_then(|m| m.into_inner().ok()).flatten();
+            let to = remap[c];
+            let placed_sets = self.sets[c].take();
+            if to == u32::MAX {
+                if let Some(s) = cell.take() {
+                    *self.cache.held.get_mut() -= s.bytes();
+                }
+                continue;
+            }
+            // One handle at a time, so the id is set in place.
+            let cached = cell.take();
+            if cached.is_none() {
+                if let Some(p) = &placed_sets {
+                    *self.cache.held.get_mut() += p.bytes();
+                }
+            }
+            let mut handle = cached.or(placed_sets.clone());
+            drop(placed_sets);
+            if let Some(h) = &mut handle {
+                Arc::make_mut(h).id = to;
+            }
+            let to = to as usize;
+            if self.placed[c] {
+                sets[to] = handle.clone();
+            }
+            if let Some(h) = handle {
+                let _ = cells[to].set(h);
+            }
+            placed[to] = self.placed[c];
+            *addition_sums.0[to].get_mut().expect("sum cache") = sums;
+            *deletion_changes.0[to].get_mut().expect("sum cache") = deletion;
+            version[to] = self.version[c];
+            targets[to] = std::mem::take(&mut self.targets[c])
+                .into_iter()
+                .map(|t| remap[t as usize])
+                .filter(|&t| t != u32::MAX)
+                .collect();
+        }
+        for (at, mut s) in made {
+            s.id = at;
+            *self.cache.held.get_mut() += s.bytes();
+            let _ = cells[at as usize].set(Arc::new(s));
+        }
+        for state in &mut self.vertex_state {
+            for view in &mut state.cover {
+                view.generator = remap[view.generator as usize];
+            }
+        }
+        let heap = std::mem::take(&mut self.heap);
+        let map = |c: u32| if c == u32::MAX { Some(c) } else { Some(remap[c as usize]).filter(|&c| c != u32::MAX) };
+        self.heap = heap
+            .into_iter()
+            .filter_map(|mut e| {
+                let op = match e.op {
+                    Operator::Add(o) => Operator::Add(map(o)?),
+                    Operator::Delete(g) => Operator::Delete(map(g)?),
+                    Operator::Relocate(g, t) => Operator::Relocate(map(g)?, map(t)?),
+                };
+                e.op = op;
+                Some(e)
+            })
+            .collect();
+        self.compacted_len = self.heap.len();
+        self.cache.sets = cells;
+        self.addition_sums = addition_sums;
+        self.deletion_changes = deletion_changes;
+        self.placed = placed;
+        self.sets = sets;
+        self.version = version;
+        self.targets = targets;
+        self.sources = vec![Vec::new(); nc];
+        self.candidates = candidates;
     }
 
     /// Candidates of `input` and an empty generator set; the queue is empty.
@@ -775,13 +1011,16 @@ impl Greedy {
         &self.params
     }
 
-    /// Relocation targets of candidate `g`: the sampled candidates covered by g (a pure function
-    /// of the seed, g and its covering set).
+    /// Relocation targets of candidate `g`: the sampled candidates covered by g, t kept when
+    /// mix(mix(seed, facet(g)), facet(t)) falls below the fraction (a pure function of the seed,
+    /// g's covering set and the generator facets, which an edit elsewhere does not renumber).
     fn sample_targets(&self, g: u32, covering: impl Iterator<Item = u32>) -> Vec<u32> {
         let threshold = (self.params.relocate_fraction.clamp(0.0, 1.0) * u64::MAX as f64) as u64;
+        let list = &self.candidates.list;
+        let from = mix(self.params.seed, list[g as usize].facet as u64);
         let mut targets: Vec<u32> = covering
             .map(|f| self.candidates.of_facet[f as usize])
-            .filter(|&t| t != g && mix(mix(self.params.seed, g as u64), t as u64) < threshold)
+            .filter(|&t| t != g && mix(from, list[t as usize].facet as u64) < threshold)
             .collect();
         targets.sort_unstable();
         targets.dedup();
@@ -1290,35 +1529,7 @@ impl Greedy {
             ..Change::default()
         };
         if let Some(r) = removed {
-            let sets = self.sets[r as usize].take().expect("placed");
-            self.placed[r as usize] = false;
-            self.placed_count -= 1;
-            for f in sets.facet_ids(&self.order) {
-                let v = &mut self.coverage[f as usize];
-                self.coverage_energy = self.coverage_energy + 3 - 2 * *v as u64;
-                *v -= 1;
-            }
-            for w in sets.vertex_ids(&self.order) {
-                let state = &mut self.vertex_state[w as usize];
-                let Some(at) = state.cover.iter().position(|v| v.generator == r) else {
-                    continue;
-                };
-                let rv = state.cover.swap_remove(at);
-                let drop: f64 = state.cover.iter().map(|h| pair_term(&rv, h)).sum();
-                state.zones -= rv.in_zone() as u32;
-                // Below two generators, or with no zone left, every pair term is 0: reset exactly
-                // instead of keeping rounding residue.
-                state.pair_sum = if state.cover.len() >= 2 && state.zones > 0 {
-                    state.pair_sum - drop
-                } else {
-                    0.0
-                };
-            }
-            for &t in &std::mem::take(&mut self.targets[r as usize]) {
-                self.sources[t as usize].retain(|&s| s != r);
-            }
-            change.facets.extend(sets.facet_ids(&self.order));
-            change.vertices.extend(sets.vertex_ids(&self.order));
+            self.unplace(r, &mut change);
         }
         if let Some(a) = added {
             let g = self.candidates.list[a as usize].facet;
@@ -1345,6 +1556,47 @@ impl Greedy {
             self.placed_count += 1;
             self.sets[a as usize] = Some(sets);
         }
+        self.settle(&mut change);
+        change
+    }
+
+    /// Takes placed generator `r` out of the coverage, the vertex coverage and the target map,
+    /// adding its C and V₂ to `change`; the vertex energies are updated by [`Greedy::settle`].
+    fn unplace(&mut self, r: u32, change: &mut Change) {
+        let sets = self.sets[r as usize].take().expect("placed");
+        self.placed[r as usize] = false;
+        self.placed_count -= 1;
+        for f in sets.facet_ids(&self.order) {
+            let v = &mut self.coverage[f as usize];
+            self.coverage_energy = self.coverage_energy + 3 - 2 * *v as u64;
+            *v -= 1;
+        }
+        for w in sets.vertex_ids(&self.order) {
+            let state = &mut self.vertex_state[w as usize];
+            let Some(at) = state.cover.iter().position(|v| v.generator == r) else {
+                continue;
+            };
+            let rv = state.cover.swap_remove(at);
+            let drop: f64 = state.cover.iter().map(|h| pair_term(&rv, h)).sum();
+            state.zones -= rv.in_zone() as u32;
+            // Below two generators, or with no zone left, every pair term is 0: reset exactly
+            // instead of keeping rounding residue.
+            state.pair_sum = if state.cover.len() >= 2 && state.zones > 0 {
+                state.pair_sum - drop
+            } else {
+                0.0
+            };
+        }
+        for &t in &std::mem::take(&mut self.targets[r as usize]) {
+            self.sources[t as usize].retain(|&s| s != r);
+        }
+        change.facets.extend(sets.facet_ids(&self.order));
+        change.vertices.extend(sets.vertex_ids(&self.order));
+    }
+
+    /// Ends an application: sorts `change`, stamps the blocks of its vertices and brings their
+    /// E_f(w), ⌊w⌋ and E_f up to date.
+    fn settle(&mut self, change: &mut Change) {
         change.facets.sort_unstable();
         change.facets.dedup();
         change.vertices.sort_unstable();
@@ -1363,7 +1615,6 @@ impl Greedy {
             self.vertex_energy[w as usize] = e;
             self.add_floor[w as usize] = addition_floor(e, state.cover.len());
         }
-        change
     }
 
     /// The operators whose cost the change can have altered.
@@ -1394,8 +1645,19 @@ impl Greedy {
         // Exact filter: an operator of o reads v(f) on C(o), whose vertices lie in V₂(o), and N_w on
         // V₂(o) only; the change touched exactly `change.vertices`, V₂ of the generators removed and
         // added. The bounding-box tests above keep a superset, often several times larger.
+        self.retain_touching(input, &change.vertices, &mut dirty);
+        self.operators_of(&dirty)
+    }
+
+    /// Keeps the candidates of `dirty` whose V₂ meets `vertices`.
+    fn retain_touching(
+        &mut self,
+        input: &DecompositionInput<'_>,
+        vertices: &[u32],
+        dirty: &mut Vec<u32>,
+    ) {
         self.touched.clear();
-        for &w in &change.vertices {
+        for &w in vertices {
             self.touched.insert(self.order.vertices.rank(w));
         }
         let this = &*self;
@@ -1425,11 +1687,16 @@ impl Greedy {
             .collect();
         let mut meets = meets.into_iter();
         dirty.retain(|_| meets.next() == Some(true));
-        for &o in &dirty {
+    }
+
+    /// Invalidates the queue entries of the sorted candidates `dirty` (a version bump) and returns
+    /// their operators: toggles, the relocations of placed ones, and relocations onto them.
+    fn operators_of(&mut self, dirty: &[u32]) -> Vec<Operator> {
+        for &o in dirty {
             self.version[o as usize] = self.version[o as usize].wrapping_add(1);
         }
         let mut ops = Vec::new();
-        for &o in &dirty {
+        for &o in dirty {
             if self.placed[o as usize] {
                 ops.push(Operator::Delete(o));
                 ops.extend(
@@ -1441,7 +1708,7 @@ impl Greedy {
                 ops.push(Operator::Add(o));
             }
         }
-        for &t in &dirty {
+        for &t in dirty {
             for &p in &self.sources[t as usize] {
                 if dirty.binary_search(&p).is_err() {
                     ops.push(Operator::Relocate(p, t));

@@ -7,11 +7,13 @@
 
 pub mod blockset;
 pub mod candidates;
+pub mod edit;
 pub mod energy;
 pub mod greedy;
 pub mod orphans;
 
 pub use candidates::{Candidate, CandidateSelection, Candidates, DecompositionInput};
+pub use edit::SurfaceEdit;
 pub use energy::{EnergyParams, Isolation};
 pub use greedy::{
     Change, Cost, DecompositionParams, Greedy, LogEntry, Operator, OperatorCounts, Recosting,

@@ -9,7 +9,7 @@
 
 use bevy_ecs::prelude::*;
 use rectmesh::components::{Conformity, Coverage, FacetGeometry, FacetId, VertexId};
-use rectmesh::decomposition::{DecompositionInput, Greedy, StepOutcome};
+use rectmesh::decomposition::{DecompositionInput, Greedy, StepOutcome, SurfaceEdit};
 use rectmesh::metric::FacetMetric;
 use std::collections::HashMap;
 use std::time::Instant;
@@ -54,8 +54,11 @@ pub struct DecompositionState {
     pub seconds: f64,
     /// Operators applied since the World was initialised, over every rebuild of the greedy.
     pub applied: usize,
-    /// Rebuilds that started warm, from the previous generators (after a vertex edit).
+    /// Rebuilds that started warm, from the previous generators (an edit before the greedy
+    /// existed in this World's state is one).
     pub warm_starts: usize,
+    /// Edits applied to the greedy state incrementally ([`Greedy::edit`]).
+    pub edits: usize,
 }
 
 impl DecompositionState {
@@ -68,10 +71,10 @@ impl DecompositionState {
 /// Builds the greedy state on [`MetricsChanged`] and applies a budget of operators per run.
 ///
 /// A whole-mesh metric change (`facets: None`) rebuilds the greedy cold. A partial one (a vertex
-/// edit) rebuilds it warm: candidates, sets and queue are rebuilt over the whole surface (every
-/// operator is re-costed once), the previous generators whose facet still induces a candidate are
-/// placed, and the greedy resumes from there. The dirty-set path of `notes/algorithm.md` §7, which
-/// re-costs only operators near the changed metrics, is not built.
+/// edit, with its [`SurfaceEdit`]) goes through [`Greedy::edit`], the dirty-set path of
+/// `notes/algorithm.md` §7: only the candidates whose construction flood can have changed are
+/// rebuilt, the placed generators among them removed, and only the operators near them
+/// re-costed; the greedy then resumes. The generator entities follow the renumbered candidates.
 #[allow(clippy::too_many_arguments)]
 pub fn decomposition_system(
     mut commands: Commands,
@@ -91,8 +94,27 @@ pub fn decomposition_system(
     mut conformity_changed: MessageWriter<ConformityChanged>,
 ) {
     let rebuild = !metrics_changed.is_empty();
-    // A warm start needs every change to be partial (an edit) and a previous state.
-    let partial = metrics_changed.read().all(|m| m.facets.is_some());
+    // The incremental path needs every change to be an edit and a previous state; the edits of
+    // several messages merge (the earliest old position of a vertex wins).
+    let mut edit = Some(SurfaceEdit::default());
+    for m in metrics_changed.read() {
+        match (&mut edit, &m.edit) {
+            (Some(all), Some(e)) => {
+                all.geometry.extend_from_slice(&e.geometry);
+                all.metrics.extend_from_slice(&e.metrics);
+                all.moved.extend_from_slice(&e.moved);
+            }
+            _ => edit = None,
+        }
+    }
+    if let Some(e) = &mut edit {
+        e.geometry.sort_unstable();
+        e.geometry.dedup();
+        e.metrics.sort_unstable();
+        e.metrics.dedup();
+        e.moved.sort_by_key(|m| m.0);
+        e.moved.dedup_by_key(|m| m.0);
+    }
     let realpha = !alpha_changed.is_empty();
     alpha_changed.clear();
     if params.until < Stage::Decomposition {
@@ -126,12 +148,56 @@ pub fn decomposition_system(
     let (vids, mut conformity) = vchunks.next().expect("one vertex table");
     assert_dense(vids, nv);
     let start = Instant::now();
-    if rebuild {
+    if rebuild && edit.is_some() && state.greedy.is_some() {
+        let edit = edit.take().expect("checked");
+        let DecompositionState {
+            greedy, entities, ..
+        } = &mut *state;
+        let greedy = greedy.as_mut().expect("checked");
+        let outcome = pool.install(|| greedy.edit(&input, &edit));
+        // Mirror what the removals changed, despawn the removed generators' entities and renumber
+        // the others' candidates.
+        for &f in &outcome.change.facets {
+            coverage[f as usize].0 = greedy.coverage()[f as usize];
+        }
+        for &w in &outcome.change.vertices {
+            conformity[w as usize].0 = greedy.vertex_energies()[w as usize];
+        }
+        let mut renumbered = HashMap::with_capacity(entities.len());
+        for (c, e) in entities.drain() {
+            match outcome.remap.get(c as usize).copied() {
+                Some(to) if to != u32::MAX => {
+                    commands.entity(e).insert(Generator {
+                        candidate: to,
+                        facet: greedy.candidates().list[to as usize].facet,
+                    });
+                    renumbered.insert(to, e);
+                }
+                _ => commands.entity(e).despawn(),
+            }
+        }
+        *entities = renumbered;
+        generators_changed.write(GeneratorsChanged {
+            added: Vec::new(),
+            removed: outcome.removed,
+        });
+        coverage_changed.write(CoverageChanged {
+            facets: outcome.change.facets,
+        });
+        conformity_changed.write(ConformityChanged {
+            vertices: outcome.change.vertices,
+        });
+        state.edits += 1;
+        sink.send(EngineEvent::PhaseStarted {
+            phase: Phase::Decomposition,
+            total: 0,
+        });
+    } else if rebuild {
         // The previous generators, by facet, seed a warm start after an edit.
         let previous: Option<Vec<u32>> = state
             .greedy
             .as_ref()
-            .filter(|_| partial)
+            .filter(|_| edit.is_some())
             .map(|g| g.generator_facets());
         let removed: Vec<u32> = state.entities.keys().copied().collect();
         for (_, e) in state.entities.drain() {

@@ -7,10 +7,14 @@ use bevy_ecs::message::Message;
 pub struct SurfaceChanged;
 
 /// The metric of these facets changed (all facets when `facets` is `None`).
-#[derive(Clone, Debug, Default, PartialEq, Eq, Message)]
+#[derive(Clone, Debug, Default, PartialEq, Message)]
 pub struct MetricsChanged {
-    /// Facet ids whose metric changed, or `None` for all.
+    /// Facet ids whose metric was recomputed, or `None` for all.
     pub facets: Option<Vec<u32>>,
+    /// After a vertex edit recomputed in part: what the edit changed (the facets whose geometry
+    /// changed, those whose metric did, the moved vertices' old positions), which bounds what the
+    /// decomposition redoes.
+    pub edit: Option<rectmesh::decomposition::SurfaceEdit>,
 }
 
 /// Generators were placed or removed (candidate indices of the decomposition).
@@ -62,6 +66,9 @@ pub struct BetaChanged;
 /// dirty set: the touched facets and their normals before the edit.
 #[derive(Clone, Debug, Default, PartialEq, Message)]
 pub struct MeshEdited {
-    /// Facets with a moved corner (sorted, without repeats), each with its normal before the edit.
+    /// Facets whose geometry changed (sorted, without repeats), each with its normal before the
+    /// edit.
     pub facets: Vec<(u32, glam::DVec3)>,
+    /// Moved vertices (sorted, without repeats), each with its position before the edit.
+    pub moved: Vec<(u32, glam::DVec3)>,
 }

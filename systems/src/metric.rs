@@ -13,6 +13,7 @@ use rectmesh::metric::{
 use std::time::Instant;
 
 use crate::events::{EngineEvent, EventSink, Phase};
+use rectmesh::decomposition::SurfaceEdit;
 use crate::messages::{EpsilonChanged, MeshEdited, MetricsChanged, SurfaceChanged};
 use crate::params::{EnginePool, Params};
 use crate::world::{Surface, assert_dense};
@@ -60,12 +61,17 @@ pub fn metric_system(
     surface_changed.clear();
     epsilon_changed.clear();
     let mut edited: Vec<(u32, DVec3)> = Vec::new();
+    let mut moved: Vec<(u32, DVec3)> = Vec::new();
     for m in mesh_edited.read() {
         edited.extend_from_slice(&m.facets);
+        moved.extend_from_slice(&m.moved);
     }
-    // The first old normal of a facet edited twice is the one before both edits.
+    // The first old normal of a facet edited twice is the one before both edits (a stable sort
+    // keeps message order), and so is the first old position of a vertex.
     edited.sort_by_key(|e| e.0);
     edited.dedup_by_key(|e| e.0);
+    moved.sort_by_key(|e| e.0);
+    moved.dedup_by_key(|e| e.0);
     if !whole && edited.is_empty() {
         return;
     }
@@ -135,8 +141,12 @@ pub fn metric_system(
             total: dirty.len(),
         });
         let fresh = pool.install(|| compute_metrics_of(&input, &params.metric, &dirty));
+        let mut metric_changed = Vec::new();
         for (&f, m) in dirty.iter().zip(fresh) {
-            metrics[f as usize] = m;
+            if metrics[f as usize] != m {
+                metric_changed.push(f);
+                metrics[f as usize] = m;
+            }
         }
         let seconds = start.elapsed().as_secs_f64();
         sink.send(EngineEvent::PhaseFinished {
@@ -150,6 +160,11 @@ pub fn metric_system(
         report.dirty_set = candidates;
         changed.write(MetricsChanged {
             facets: Some(dirty),
+            edit: Some(SurfaceEdit {
+                geometry: edited.iter().map(|e| e.0).collect(),
+                metrics: metric_changed,
+                moved,
+            }),
         });
         return;
     }
@@ -179,5 +194,8 @@ pub fn metric_system(
         dirty_set: report.dirty_set,
         fixed_point_scale: input.fixed_point_scale,
     };
-    changed.write(MetricsChanged { facets: None });
+    changed.write(MetricsChanged {
+        facets: None,
+        edit: None,
+    });
 }

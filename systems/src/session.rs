@@ -322,18 +322,24 @@ impl Session {
             return Ok(0);
         }
         let smoothing = self.params().smoothing;
-        let (new_geometry, moved_facets) = {
+        let (new_geometry, moved_facets, moved) = {
             let mut surface = self.world.resource_mut::<Surface>();
             let surface = &mut *surface;
             let mut moved_facets = Vec::new();
+            let mut moved = Vec::new();
             for &(VertexId(v), p) in moves {
-                if surface.mesh.positions[v as usize] != p {
+                let was = surface.mesh.positions[v as usize];
+                if was != p {
+                    moved.push((v, was));
                     surface.mesh.positions[v as usize] = p;
                     moved_facets.extend_from_slice(surface.topology.vertex_facets(v));
                 }
             }
             moved_facets.sort_unstable();
             moved_facets.dedup();
+            // The first old position of a vertex moved twice is the one before the edit.
+            moved.sort_by_key(|m| m.0);
+            moved.dedup_by_key(|m| m.0);
             // Whole-surface geometry (cheap next to the metric) so that the degenerate-facet
             // fallback and the optional smoothing are exactly those of a fresh load.
             let mut geometry = FacetGeometry::of_mesh(&surface.mesh, &surface.topology);
@@ -344,7 +350,7 @@ impl Session {
                     g.normal = n;
                 }
             }
-            (geometry, moved_facets)
+            (geometry, moved_facets, moved)
         };
         let n = new_geometry.len();
         let mut q = self.world.query::<(&FacetId, &mut FacetGeometry)>();
@@ -354,9 +360,9 @@ impl Session {
         let (ids, mut geometry) = chunks.next().expect("one facet table");
         assert_dense(ids, n);
         let mut edited = Vec::new();
-        let mut moved = moved_facets.iter().peekable();
+        let mut touched_facets = moved_facets.iter().peekable();
         for (f, (slot, new)) in geometry.iter_mut().zip(&new_geometry).enumerate() {
-            let touched = moved.next_if(|&&m| m as usize == f).is_some();
+            let touched = touched_facets.next_if(|&&m| m as usize == f).is_some();
             if touched || *slot != *new {
                 edited.push((f as u32, slot.normal));
                 *slot = *new;
@@ -364,7 +370,10 @@ impl Session {
         }
         let changed = edited.len();
         if changed > 0 {
-            self.world.write_message(MeshEdited { facets: edited });
+            self.world.write_message(MeshEdited {
+                facets: edited,
+                moved,
+            });
             self.pending = true;
         }
         Ok(changed)
