@@ -50,6 +50,10 @@ fn main() {
         .collect();
 
     let decomposition_seconds_before = session.decomposition().seconds;
+    let (recosted_before, applied_before) = {
+        let g = session.decomposition().greedy.as_ref().expect("converged");
+        (g.recosted() + g.bounded(), g.log().len())
+    };
     let start = Instant::now();
     let edited = session.move_vertices(&moves).expect("valid moves");
     session.run();
@@ -60,7 +64,8 @@ fn main() {
     let decomposition_seconds = session.decomposition().seconds - decomposition_seconds_before;
     let meshing_seconds = session.meshing().seconds;
     let greedy = session.decomposition().greedy.as_ref().expect("converged");
-    let operators_recosted = greedy.recosted();
+    let operators_recosted = greedy.recosted() + greedy.bounded() - recosted_before;
+    let operators_applied = greedy.log().len() - applied_before;
     let result = session.result().expect("a result");
     let energy_incremental = result.energy;
     let polygons_incremental = result.mesh.polygons.len();
@@ -72,6 +77,11 @@ fn main() {
     let mut fresh = Session::new(edited_mesh, params).expect("a valid sphere");
     fresh.run();
     let seconds_from_scratch = start.elapsed().as_secs_f64();
+    let fresh_stages = serde_json::json!({
+        "metric": fresh.world().resource::<MetricReport>().seconds,
+        "decomposition": fresh.decomposition().seconds,
+        "meshing": fresh.meshing().seconds,
+    });
     let scratch = fresh.result().expect("a result");
     let line = serde_json::json!({
         "level": level,
@@ -81,6 +91,7 @@ fn main() {
         "metric_dirty_set": report.dirty_set,
         "metric_recomputed": metric_recomputed,
         "operators_recosted": operators_recosted,
+        "operators_applied": operators_applied,
         "operators_recosted_from_scratch": fresh.decomposition().greedy.as_ref().map(|g| g.recosted()),
         "energy_incremental": energy_incremental,
         "energy_from_scratch": scratch.energy,
@@ -94,6 +105,7 @@ fn main() {
             "meshing": meshing_seconds,
         },
         "seconds_from_scratch": seconds_from_scratch,
+        "seconds_from_scratch_stages": fresh_stages,
     });
     println!("{line}");
 }

@@ -6,7 +6,8 @@ mod common;
 use rectmesh::TriMesh;
 use rectmesh::decomposition::candidates::{FloodScratch, covering_set};
 use rectmesh::decomposition::{
-    DecompositionParams, EnergyParams, Greedy, Operator, energy_from_scratch,
+    Candidates, DecompositionParams, EnergyParams, Greedy, Operator, SurfaceEdit,
+    energy_from_scratch,
 };
 use rectmesh::shapes::{Shape, ShapeParams, generate};
 
@@ -523,4 +524,99 @@ fn candidate_net_decimates_and_keeps_the_invariants() {
     g.run(&input);
     assert_eq!(g.generators().len(), 6);
     assert_eq!(g.coverage_energy(), 0);
+}
+
+/// The [`SurfaceEdit`] between two preparations of the same topology: facets whose geometry or
+/// metric differs, and the moved vertices' old positions.
+fn edit_between(before: &Prepared, after: &Prepared) -> SurfaceEdit {
+    let n = before.geometry.len() as u32;
+    SurfaceEdit {
+        geometry: (0..n)
+            .filter(|&f| before.geometry[f as usize] != after.geometry[f as usize])
+            .collect(),
+        metrics: (0..n)
+            .filter(|&f| before.metrics[f as usize] != after.metrics[f as usize])
+            .collect(),
+        moved: before
+            .mesh
+            .positions
+            .iter()
+            .zip(&after.mesh.positions)
+            .enumerate()
+            .filter(|(_, (a, b))| a != b)
+            .map(|(v, (a, _))| (v as u32, *a))
+            .collect(),
+    }
+}
+
+/// After an edit the greedy's candidates are exactly those of a fresh start on the edited mesh,
+/// its tracked energies those of its generators from scratch, and its next run ends locally
+/// optimal; a small edit re-floods only part of the surface. Exercised with a bump of a few
+/// vertices and with one vertex pulled far out (a spike), whose old position matters.
+#[test]
+fn an_edit_rebuilds_only_what_changed_and_keeps_the_invariants() {
+    let before = prepared(shape(Shape::Torus, 20, 0.2), 15.0);
+    let input = before.input();
+    let mut g = Greedy::new(&input, params(0.5));
+    g.run(&input);
+    let n = before.geometry.len();
+    let bump = |mesh: &TriMesh| {
+        let mut mesh = mesh.clone();
+        let centre = mesh.positions[0];
+        for p in &mut mesh.positions {
+            if p.distance(centre) < 0.3 {
+                *p += (*p - centre).normalize_or_zero() * 0.02 + glam::DVec3::Z * 0.03;
+            }
+        }
+        mesh
+    };
+    let spike = |mesh: &TriMesh| {
+        let mut mesh = mesh.clone();
+        let far = mesh.positions.len() / 2;
+        mesh.positions[far] *= 1.6;
+        mesh
+    };
+    let mut current = before;
+    for (name, edit) in [
+        ("bump", &bump as &dyn Fn(&TriMesh) -> TriMesh),
+        ("spike", &spike),
+    ] {
+        let after = prepared(edit(&current.mesh), 15.0);
+        let surface_edit = edit_between(&current, &after);
+        assert!(!surface_edit.moved.is_empty());
+        let input = after.input();
+        let before_generators = g.generators().len();
+        let outcome = g.edit(&input, &surface_edit);
+        assert!(
+            outcome.reflooded < n / 2,
+            "{name}: {} of {n} facets re-flooded",
+            outcome.reflooded
+        );
+        assert!(outcome.removed.len() <= before_generators);
+        let fresh = Candidates::new(&input);
+        let kept = g.candidates();
+        assert_eq!(kept.list, fresh.list, "{name}: candidates");
+        assert_eq!(
+            kept.of_facet, fresh.of_facet,
+            "{name}: candidate of each facet"
+        );
+        assert_eq!(kept.reach, fresh.reach, "{name}: reach");
+        for (f, (a, b)) in kept.extent.iter().zip(&fresh.extent).enumerate() {
+            assert_eq!(
+                (a.min, a.max),
+                (b.min, b.max),
+                "{name}: extent of facet {f}"
+            );
+        }
+        for (c, (a, b)) in kept.bounds.iter().zip(&fresh.bounds).enumerate() {
+            assert_eq!((a.min, a.max), (b.min, b.max), "{name}: V₂ bounds of {c}");
+        }
+        let (ev, ef) = energy_from_scratch(&input, kept, &g.params().energy, &g.generators());
+        assert_eq!(g.coverage_energy(), ev, "{name}: E_v after the edit");
+        assert!((g.conformity_energy() - ef).abs() <= 1e-9 * ef.max(1.0));
+        assert!(!g.converged());
+        g.run(&input);
+        assert_exact_and_locally_optimal(&g, &input);
+        current = after;
+    }
 }

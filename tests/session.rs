@@ -407,12 +407,8 @@ fn a_local_edit_recomputes_few_metrics_exactly() {
         for (c, (a, b)) in kept.bounds.iter().zip(&fresh.bounds).enumerate() {
             assert_eq!((a.min, a.max), (b.min, b.max), "V₂ bounds of candidate {c}");
         }
-        let (ev, ef) = energy_from_scratch(
-            &input,
-            kept,
-            &EnergyParams::default(),
-            &greedy.generators(),
-        );
+        let (ev, ef) =
+            energy_from_scratch(&input, kept, &EnergyParams::default(), &greedy.generators());
         assert_eq!(greedy.coverage_energy(), ev);
         assert!((greedy.conformity_energy() - ef).abs() <= 1e-9 * ef.max(1.0));
     }

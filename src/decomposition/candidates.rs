@@ -81,6 +81,9 @@ pub struct FloodScratch {
     /// The vertex ranks of a generator being removed.
     pub(crate) removed_ranks: crate::decomposition::blockset::RankBitmap,
     stack: Vec<u32>,
+    /// When set, the floods grow it by every vertex of the facets they accept ([`Candidates`]'
+    /// flood extents).
+    extent: Option<(DVec3, DVec3)>,
 }
 
 impl FloodScratch {
@@ -99,6 +102,7 @@ impl FloodScratch {
             vertex_list: Vec::new(),
             removed_ranks: crate::decomposition::blockset::RankBitmap::new(vertices),
             stack: Vec::new(),
+            extent: None,
         }
     }
 }
@@ -129,6 +133,18 @@ impl LinfFrame {
     }
 }
 
+/// Grows `extent` (when tracked) by the vertices of facet `h`.
+#[inline]
+fn grow_extent(input: &DecompositionInput<'_>, h: u32, extent: &mut Option<(DVec3, DVec3)>) {
+    if let Some((lo, hi)) = extent {
+        for v in input.triangles[h as usize] {
+            let p = input.positions[v as usize];
+            *lo = lo.min(p);
+            *hi = hi.max(p);
+        }
+    }
+}
+
 /// C(g) into `out` (facet ids in flood order, deterministic) for the candidate of facet `g`.
 pub fn covering_set(
     input: &DecompositionInput<'_>,
@@ -145,6 +161,7 @@ pub fn covering_set(
     scratch.stack.push(g);
     while let Some(h) = scratch.stack.pop() {
         out.push(h);
+        grow_extent(input, h, &mut scratch.extent);
         for &k in &input.topology.neighbors[h as usize] {
             if k == NO_FACET || scratch.facets.contains(k) {
                 continue;
@@ -182,6 +199,7 @@ pub fn vertex_cover(
     scratch.stack.clear();
     scratch.stack.push(g);
     while let Some(h) = scratch.stack.pop() {
+        grow_extent(input, h, &mut scratch.extent);
         for v in input.triangles[h as usize] {
             if !scratch.vertices.contains(v) && m.linf(input.positions[v as usize]) <= 2.0 {
                 scratch.vertices.insert(v);
@@ -260,6 +278,10 @@ pub struct Candidates {
     /// max_{w ∈ V₂} d∞(w, Γ) of each candidate (≤ 2 but for vertices of large covering facets): V₂
     /// lies in the prism {p : |Γp·u|/‖u‖² ≤ reach, |Γp·v|/‖v‖² ≤ reach}.
     pub reach: Vec<f64>,
+    /// The flood extent of each facet: the box (f32, rounded outward) of every vertex of the
+    /// facets its construction floods accepted (C, and F₂ for a representative), which an edit
+    /// elsewhere cannot change ([`super::edit`]). Empty for a [`CandidateSelection::Net`].
+    pub extent: Vec<Aabb>,
     bvh: Bvh2,
 }
 
@@ -286,7 +308,7 @@ fn v2_bounds(input: &DecompositionInput<'_>, m: &FacetMetric, v2: &[u32]) -> (Aa
 }
 
 /// Rounds an f64 box outward to the nearest enclosing f32 box, so f32 overlap tests never miss.
-fn outward_aabb(lo: DVec3, hi: DVec3) -> Aabb {
+pub(crate) fn outward_aabb(lo: DVec3, hi: DVec3) -> Aabb {
     let down = |x: f64| {
         let y = x as f32;
         if (y as f64) > x { y.next_down() } else { y }
@@ -302,9 +324,16 @@ fn outward_aabb(lo: DVec3, hi: DVec3) -> Aabb {
 }
 
 /// What the construction flood of one facet g finds: its representative (the smallest facet of
-/// C(g) with a bit-identical metric, g itself when none is smaller) and, when g represents itself,
-/// |C(g)|, the bounds and reach of V₂(g) and what `keep` keeps of its sets.
-type FacetFlood<T> = (u32, u32, Aabb, f64, Option<T>);
+/// C(g) with a bit-identical metric, g itself when none is smaller), its flood extent and, when g
+/// represents itself, |C(g)|, the bounds and reach of V₂(g) and what `keep` keeps of its sets.
+struct FacetFlood<T> {
+    rep: u32,
+    extent: Aabb,
+    size: u32,
+    bounds: Aabb,
+    reach: f64,
+    kept: Option<T>,
+}
 
 /// The construction flood of facet `g` ([`FacetFlood`]).
 fn flood_facet<T>(
@@ -315,6 +344,7 @@ fn flood_facet<T>(
     verts: &mut Vec<u32>,
     keep: &KeepSets<'_, T>,
 ) -> FacetFlood<T> {
+    scratch.extent = Some((DVec3::INFINITY, DVec3::NEG_INFINITY));
     covering_set(input, g, scratch, cov);
     let mine = &input.metrics[g as usize];
     let rep = cov
@@ -323,13 +353,23 @@ fn flood_facet<T>(
         .filter(|&h| input.metrics[h as usize] == *mine)
         .min()
         .unwrap_or(g);
-    if rep != g {
-        return (rep, 0, Aabb::empty(), 0.0, None);
+    let mut flood = FacetFlood {
+        rep,
+        extent: Aabb::empty(),
+        size: 0,
+        bounds: Aabb::empty(),
+        reach: 0.0,
+        kept: None,
+    };
+    if rep == g {
+        vertex_cover(input, g, cov, scratch, verts);
+        (flood.bounds, flood.reach) = v2_bounds(input, mine, verts);
+        flood.size = cov.len() as u32;
+        flood.kept = Some(keep(g, cov, verts, &mut scratch.blocks));
     }
-    vertex_cover(input, g, cov, scratch, verts);
-    let (aabb, reach) = v2_bounds(input, mine, verts);
-    let kept = keep(g, cov, verts, &mut scratch.blocks);
-    (g, cov.len() as u32, aabb, reach, Some(kept))
+    let (lo, hi) = scratch.extent.take().expect("tracked");
+    flood.extent = outward_aabb(lo, hi);
+    flood
 }
 
 impl Candidates {
@@ -473,7 +513,10 @@ impl Candidates {
             reach.push(r);
             kept.push(t);
         }
-        (Candidates::assemble(list, of_facet, bounds, reach), kept)
+        (
+            Candidates::assemble(list, of_facet, bounds, reach, Vec::new()),
+            kept,
+        )
     }
 
     /// The candidates with a BVH over their V₂ bounds.
@@ -482,6 +525,7 @@ impl Candidates {
         of_facet: Vec<u32>,
         bounds: Vec<Aabb>,
         reach: Vec<f64>,
+        extent: Vec<Aabb>,
     ) -> Self {
         let bvh = build_bvh2(
             &bounds,
@@ -493,6 +537,7 @@ impl Candidates {
             of_facet,
             bounds,
             reach,
+            extent,
             bvh,
         }
     }
@@ -521,17 +566,19 @@ impl Candidates {
         let mut index_of_facet = vec![u32::MAX; n];
         let mut kept = Vec::new();
         let mut reps = Vec::with_capacity(n);
-        for (g, (rep, size, aabb, reach, t)) in per_facet.into_iter().enumerate() {
-            reps.push(rep);
-            if let Some(t) = t {
+        let mut extent = Vec::with_capacity(n);
+        for (g, flood) in per_facet.into_iter().enumerate() {
+            reps.push(flood.rep);
+            extent.push(flood.extent);
+            if let Some(t) = flood.kept {
                 kept.push(t);
                 index_of_facet[g] = list.len() as u32;
                 list.push(Candidate {
                     facet: g as u32,
-                    covering_size: size,
+                    covering_size: flood.size,
                 });
-                bounds.push(aabb);
-                reaches.push(reach);
+                bounds.push(flood.bounds);
+                reaches.push(flood.reach);
             }
         }
         // A representative's own representative is itself, so one hop resolves every facet.
@@ -539,7 +586,10 @@ impl Candidates {
             .iter()
             .map(|&rep| index_of_facet[rep as usize])
             .collect();
-        (Candidates::assemble(list, of_facet, bounds, reaches), kept)
+        (
+            Candidates::assemble(list, of_facet, bounds, reaches, extent),
+            kept,
+        )
     }
 
     /// The candidates of `input` after an edit, from `self` (the candidates before it) and
@@ -548,7 +598,7 @@ impl Candidates {
     /// are flooded again, so the result equals [`Candidates::new`] on `input`. Also returns the
     /// new index of each old candidate (`u32::MAX`: rebuilt) and, for each new or rebuilt
     /// candidate, its index and what `keep` keeps of its sets.
-    pub fn rebuilt<T: Send>(
+    pub(crate) fn rebuilt<T: Send>(
         &self,
         input: &DecompositionInput<'_>,
         reflood: &[u32],
@@ -570,10 +620,12 @@ impl Candidates {
         // Kept candidates and new representatives, merged in generator-facet order.
         let mut fresh: Vec<(u32, u32, Aabb, f64, T)> = Vec::new();
         let mut reps = Vec::with_capacity(reflood.len());
-        for (&g, (rep, size, aabb, reach, t)) in reflood.iter().zip(floods) {
-            reps.push(rep);
-            if let Some(t) = t {
-                fresh.push((g, size, aabb, reach, t));
+        let mut extent = self.extent.clone();
+        for (&g, flood) in reflood.iter().zip(floods) {
+            reps.push(flood.rep);
+            extent[g as usize] = flood.extent;
+            if let Some(t) = flood.kept {
+                fresh.push((g, flood.size, flood.bounds, flood.reach, t));
             }
         }
         let capacity = self.len() + fresh.len();
@@ -613,16 +665,12 @@ impl Candidates {
             }
             index_of_facet[list[at as usize].facet as usize] = at;
         }
-        let mut of_facet: Vec<u32> = self
-            .of_facet
-            .iter()
-            .map(|&c| remap[c as usize])
-            .collect();
+        let mut of_facet: Vec<u32> = self.of_facet.iter().map(|&c| remap[c as usize]).collect();
         for (&g, rep) in reflood.iter().zip(reps) {
             of_facet[g as usize] = index_of_facet[rep as usize];
         }
         (
-            Candidates::assemble(list, of_facet, bounds, reaches),
+            Candidates::assemble(list, of_facet, bounds, reaches, extent),
             remap,
             made,
         )

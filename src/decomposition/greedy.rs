@@ -508,9 +508,13 @@ pub struct EditOutcome {
     /// The placed generators removed because their candidate was rebuilt, by their indices
     /// before the edit.
     pub removed: Vec<u32>,
+    /// The candidates (indices after the edit) placed again in their place: those the removed
+    /// generators' facets induce after the edit.
+    pub readded: Vec<u32>,
     /// The index after the edit of each candidate before it (`u32::MAX`: rebuilt).
     pub remap: Vec<u32>,
-    /// The facets whose coverage and the vertices whose conformity the removals changed.
+    /// The facets whose coverage and the vertices whose conformity the removals and re-additions
+    /// changed.
     pub change: Change,
 }
 
@@ -656,12 +660,14 @@ impl Greedy {
     /// Only the facets whose construction flood may have changed are flooded again
     /// ([`reflood_set`]); the candidates they induce are rebuilt and every other candidate keeps
     /// its sets, sums and queue entries, so the candidates equal those of a fresh start on `input`.
-    /// Placed generators of rebuilt candidates are removed (a moved vertex is covered by rebuilt
-    /// candidates only, so every remaining view is current); then only the operators whose cost
-    /// can have changed are re-costed: the rebuilt candidates' toggles, the operators of candidates
-    /// whose V₂ meets V₂ of a removed generator, of placed generators whose relocation sample
-    /// changed, and relocations onto any of them. Candidate indices are renumbered (the returned
-    /// [`EditOutcome::remap`]); the log keeps the indices of its time. Convergence is cleared.
+    /// Placed generators of rebuilt candidates are removed on their old sets (a moved vertex is
+    /// covered by rebuilt candidates only, so every remaining view is current) and re-added as the
+    /// candidates their generator facets induce now (not logged: they are not the greedy's
+    /// choices). Then only the operators whose cost can have changed are re-costed: the rebuilt
+    /// candidates' toggles, the operators of candidates whose V₂ meets V₂ of a removed or re-added
+    /// generator, of placed generators whose relocation sample changed, and relocations onto any of
+    /// them. Candidate indices are renumbered (the returned [`EditOutcome::remap`]); the log keeps
+    /// the indices of its time. Convergence is cleared.
     ///
     /// A [`CandidateSelection::Net`] depends on the whole surface's order of rectangle areas: with
     /// it the candidates are rebuilt warm instead ([`Greedy::warm`] from the current generators).
@@ -680,6 +686,7 @@ impl Greedy {
                 reflooded: input.geometry.len(),
                 rebuilt: self.candidates.len(),
                 removed,
+                readded: self.generators(),
                 remap: vec![u32::MAX; old],
                 change: Change {
                     facets: (0..input.geometry.len() as u32).collect(),
@@ -698,12 +705,14 @@ impl Greedy {
         rebuilt.dedup();
         let mut change = Change::default();
         let mut removed = Vec::new();
-        let mut removed_bounds = Vec::new();
+        let mut touched_bounds = Vec::new();
+        let mut removed_facets = Vec::new();
         for &c in &rebuilt {
             if self.placed[c as usize] {
                 self.unplace(c, &mut change);
                 removed.push(c);
-                removed_bounds.push(self.candidates.bounds[c as usize]);
+                removed_facets.push(self.candidates.list[c as usize].facet);
+                touched_bounds.push(self.candidates.bounds[c as usize]);
             }
         }
         if !removed.is_empty() {
@@ -716,6 +725,25 @@ impl Greedy {
                     CandidateSets::from_lists(input, order, u32::MAX, g, facets, vertices, builder)
                 });
         self.renumber(candidates, &remap, made);
+        // The removed generators come back as the candidates their facets induce now.
+        let mut readded: Vec<u32> = removed_facets
+            .iter()
+            .map(|&f| self.candidates.of_facet[f as usize])
+            .collect();
+        readded.sort_unstable();
+        readded.dedup();
+        let mut scratch = std::mem::take(&mut self.scratch);
+        for &c in &readded {
+            let added = self.apply(input, Operator::Add(c), &mut scratch);
+            change.facets.extend(added.facets);
+            change.vertices.extend(added.vertices);
+            touched_bounds.push(self.candidates.bounds[c as usize]);
+        }
+        self.scratch = scratch;
+        change.facets.sort_unstable();
+        change.facets.dedup();
+        change.vertices.sort_unstable();
+        change.vertices.dedup();
         // Relocation samples read the candidates of C(g): refresh them all (cheap next to a flood).
         let mut dirty = Vec::new();
         for g in 0..self.candidates.len() as u32 {
@@ -738,7 +766,7 @@ impl Greedy {
         // Candidates whose V₂ meets V₂ of a removed generator (BVH hits on the old boxes, whose
         // unmoved vertices are where they were, then the exact filter).
         let mut near = Vec::new();
-        for b in &removed_bounds {
+        for b in &touched_bounds {
             self.candidates.overlapping(b, &mut near);
         }
         near.sort_unstable();
@@ -768,6 +796,7 @@ impl Greedy {
             reflooded: reflood.len(),
             rebuilt: rebuilt_count,
             removed,
+            readded,
             remap,
             change,
         }
@@ -776,12 +805,7 @@ impl Greedy {
     /// Replaces the candidates by `candidates` after an edit: `remap` gives the new index of each
     /// old candidate (`u32::MAX`: gone, and unplaced), `made` the sets of the new ones. Every
     /// per-candidate array, the views in the vertex states and the queue entries follow.
-    fn renumber(
-        &mut self,
-        candidates: Candidates,
-        remap: &[u32],
-        made: Vec<(u32, CandidateSets)>,
-    ) {
+    fn renumber(&mut self, candidates: Candidates, remap: &[u32], made: Vec<(u32, CandidateSets)>) {
         let nc = candidates.len();
         let mut placed = vec![false; nc];
         let mut sets: Vec<Option<Arc<CandidateSets>>> = vec![None; nc];
@@ -795,7 +819,10 @@ impl Greedy {
         let mut old_deletions = std::mem::take(&mut self.deletion_changes.0).into_iter();
         for (c, mut cell) in old_cells.into_iter().enumerate() {
             let sums = old_sums.next().and_then(|m| m.into_inner().ok()).flatten();
-            let deletion = old_deletions.next().and_then(|m| m.into_inner().ok()).flatten();
+            let deletion = old_deletions
+                .next()
+                .and_then(|m| m.into_inner().ok())
+                .flatten();
             let to = remap[c];
             let placed_sets = self.sets[c].take();
             if to == u32::MAX {
@@ -844,7 +871,13 @@ impl Greedy {
             }
         }
         let heap = std::mem::take(&mut self.heap);
-        let map = |c: u32| if c == u32::MAX { Some(c) } else { Some(remap[c as usize]).filter(|&c| c != u32::MAX) };
+        let map = |c: u32| {
+            if c == u32::MAX {
+                Some(c)
+            } else {
+                Some(remap[c as usize]).filter(|&c| c != u32::MAX)
+            }
+        };
         self.heap = heap
             .into_iter()
             .filter_map(|mut e| {

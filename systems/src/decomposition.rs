@@ -155,8 +155,8 @@ pub fn decomposition_system(
         } = &mut *state;
         let greedy = greedy.as_mut().expect("checked");
         let outcome = pool.install(|| greedy.edit(&input, &edit));
-        // Mirror what the removals changed, despawn the removed generators' entities and renumber
-        // the others' candidates.
+        // Mirror what the removals and re-additions changed, despawn the removed generators'
+        // entities, renumber the others' candidates and spawn the re-added ones.
         for &f in &outcome.change.facets {
             coverage[f as usize].0 = greedy.coverage()[f as usize];
         }
@@ -176,9 +176,12 @@ pub fn decomposition_system(
                 _ => commands.entity(e).despawn(),
             }
         }
+        for &a in &outcome.readded {
+            renumbered.insert(a, spawn_generator(&mut commands, greedy, a));
+        }
         *entities = renumbered;
         generators_changed.write(GeneratorsChanged {
-            added: Vec::new(),
+            added: outcome.readded,
             removed: outcome.removed,
         });
         coverage_changed.write(CoverageChanged {

@@ -13,10 +13,10 @@ use rectmesh::metric::{
 use std::time::Instant;
 
 use crate::events::{EngineEvent, EventSink, Phase};
-use rectmesh::decomposition::SurfaceEdit;
 use crate::messages::{EpsilonChanged, MeshEdited, MetricsChanged, SurfaceChanged};
 use crate::params::{EnginePool, Params};
 use crate::world::{Surface, assert_dense};
+use rectmesh::decomposition::SurfaceEdit;
 
 /// What the last metric computation did.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Resource)]
