@@ -5,8 +5,9 @@
 //! moves every vertex of a geodesic disc covering 1% of the sphere's area (the cap cos θ = 0.98
 //! around vertex 0) by 2% of the disc radius θ along its normal. Prints one JSON line: the facet
 //! count, |D_M| (the conservative dirty set) and the facets whose metric was recomputed (those of
-//! D_M whose tolerance region holds an edited facet), the operators the greedy re-costed after the
-//! edit, the final energies of the incremental and the fresh run, and their wall times.
+//! D_M whose tolerance region holds an edited facet), the operators the greedy re-costed (exactly or
+//! with a lower bound) and applied after the edit, the energy before the edit and the final
+//! energies of the incremental and the fresh run, and their wall times, whole and per stage.
 //!
 //! `cargo run --release -p rectmesh --example incremental_session [-- LEVEL]`
 
@@ -37,6 +38,7 @@ fn main() {
     let mut session = Session::new(mesh, params).expect("a valid sphere");
     session.run();
     let seconds_first = start.elapsed().as_secs_f64();
+    let energy_before_edit = session.result().expect("a result").energy;
 
     let surface = &session.surface().mesh;
     let centre = surface.positions[0].normalize();
@@ -92,7 +94,8 @@ fn main() {
         "metric_recomputed": metric_recomputed,
         "operators_recosted": operators_recosted,
         "operators_applied": operators_applied,
-        "operators_recosted_from_scratch": fresh.decomposition().greedy.as_ref().map(|g| g.recosted()),
+        "operators_recosted_from_scratch": fresh.decomposition().greedy.as_ref().map(|g| g.recosted() + g.bounded()),
+        "energy_before_edit": energy_before_edit,
         "energy_incremental": energy_incremental,
         "energy_from_scratch": scratch.energy,
         "polygons_incremental": polygons_incremental,

@@ -833,10 +833,10 @@ impl Greedy {
             }
             // One handle at a time, so the id is set in place.
             let cached = cell.take();
-            if cached.is_none() {
-                if let Some(p) = &placed_sets {
-                    *self.cache.held.get_mut() += p.bytes();
-                }
+            if cached.is_none()
+                && let Some(p) = &placed_sets
+            {
+                *self.cache.held.get_mut() += p.bytes();
             }
             let mut handle = cached.or(placed_sets.clone());
             drop(placed_sets);

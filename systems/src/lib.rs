@@ -18,10 +18,10 @@
 //! | [`Session::set_beta`] | [`BetaChanged`] | the short-edge collapse only (partition and extraction kept) |
 //! | [`Session::set_alpha`] | [`AlphaChanged`] | no metric; every greedy operator re-keyed, the greedy resumes from its generators; meshing if the generators change |
 //! | [`Session::set_epsilon`] | [`EpsilonChanged`] | every metric; the greedy cold; meshing whole |
-//! | [`Session::move_vertices`] | [`MeshEdited`] | the metric of the dirty set D_M only (exactly equal to a whole recomputation); the greedy rebuilt warm from the previous generators (all operators re-costed once); meshing whole |
+//! | [`Session::move_vertices`] | [`MeshEdited`] | the metric of the dirty set D_M only (exactly equal to a whole recomputation); in the greedy ([`rectmesh::decomposition::Greedy::edit`]) only the candidates whose construction flood can have changed, their placed generators removed and re-added, and only the operators near them re-costed; meshing whole |
 //!
-//! Not incremental yet: re-costing only the operators near the changed metrics, and re-flooding
-//! only the affected partition regions (`notes/algorithm.md` §7).
+//! Not incremental yet: re-flooding only the affected partition regions (`notes/algorithm.md`
+//! §7), and the greedy's edit with a candidate ε-net (it rebuilds warm).
 
 pub mod decomposition;
 pub mod events;

@@ -17,7 +17,8 @@ pub struct MetricsChanged {
     pub edit: Option<rectmesh::decomposition::SurfaceEdit>,
 }
 
-/// Generators were placed or removed (candidate indices of the decomposition).
+/// Generators were placed or removed (candidate indices of the decomposition). After an edit,
+/// which renumbers the candidates, `removed` holds indices before it and `added` indices after it.
 #[derive(Clone, Debug, Default, PartialEq, Eq, Message)]
 pub struct GeneratorsChanged {
     /// Candidates placed.

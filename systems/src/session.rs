@@ -299,10 +299,13 @@ impl Session {
 
     /// Moves vertices (`(id, new position)`; a later pair for the same id wins). The positions
     /// and the [`FacetGeometry`] of every facet whose geometry changed are updated at once, and
-    /// [`MeshEdited`] names those facets with their previous normals. At the next step the metric
-    /// is recomputed only on the dirty set D_M (`notes/algorithm.md` §7) — or whole, if the edit
-    /// changed the largest facet area's power of two, on which the exact normal sums' rounding
-    /// depends — the greedy is rebuilt warm from the current generators, and the meshing re-runs
+    /// [`MeshEdited`] names those facets with their previous normals and the moved vertices with
+    /// their previous positions. At the next step the metric is recomputed only on the dirty set
+    /// D_M (`notes/algorithm.md` §7) — or whole, if the edit changed the largest facet area's power
+    /// of two, on which the exact normal sums' rounding depends, and then the greedy restarts warm
+    /// from the current generators — the greedy takes the edit incrementally
+    /// ([`rectmesh::decomposition::Greedy::edit`]: only the candidates whose flood can have
+    /// changed are rebuilt and only the operators near them re-costed), and the meshing re-runs
     /// whole. The previous result stays readable through [`Session::result`] until the new one
     /// replaces it. The topology is unchanged.
     ///
