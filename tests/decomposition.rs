@@ -429,6 +429,16 @@ fn assert_exact_and_locally_optimal(
     g: &Greedy,
     input: &rectmesh::decomposition::DecompositionInput<'_>,
 ) {
+    assert_energies_exact(g, input);
+    assert!(g.converged());
+    let tau = 1e-9 * g.energy().max(1.0);
+    if let Some((op, cost)) = g.best_operator_exhaustive(input) {
+        assert!(cost >= -tau, "{op:?} still lowers E by {cost}");
+    }
+}
+
+/// Checks the tracked energies against a from-scratch evaluation of the generators.
+fn assert_energies_exact(g: &Greedy, input: &rectmesh::decomposition::DecompositionInput<'_>) {
     let (ev, ef) = energy_from_scratch(input, g.candidates(), &g.params().energy, &g.generators());
     assert_eq!(g.coverage_energy(), ev, "E_v is exact");
     assert!(
@@ -436,11 +446,6 @@ fn assert_exact_and_locally_optimal(
         "E_f {} vs from scratch {ef}",
         g.conformity_energy()
     );
-    assert!(g.converged());
-    let tau = 1e-9 * g.energy().max(1.0);
-    if let Some((op, cost)) = g.best_operator_exhaustive(input) {
-        assert!(cost >= -tau, "{op:?} still lowers E by {cost}");
-    }
 }
 
 #[test]
@@ -611,9 +616,7 @@ fn an_edit_rebuilds_only_what_changed_and_keeps_the_invariants() {
         for (c, (a, b)) in kept.bounds.iter().zip(&fresh.bounds).enumerate() {
             assert_eq!((a.min, a.max), (b.min, b.max), "{name}: V₂ bounds of {c}");
         }
-        let (ev, ef) = energy_from_scratch(&input, kept, &g.params().energy, &g.generators());
-        assert_eq!(g.coverage_energy(), ev, "{name}: E_v after the edit");
-        assert!((g.conformity_energy() - ef).abs() <= 1e-9 * ef.max(1.0));
+        assert_energies_exact(&g, &input);
         assert!(!g.converged());
         g.run(&input);
         assert_exact_and_locally_optimal(&g, &input);

@@ -697,12 +697,7 @@ impl Greedy {
         }
         let reflood = reflood_set(&self.candidates, input, edit);
         // The placed generators of rebuilt candidates leave first, on their old sets.
-        let mut rebuilt: Vec<u32> = reflood
-            .iter()
-            .map(|&f| self.candidates.of_facet[f as usize])
-            .collect();
-        rebuilt.sort_unstable();
-        rebuilt.dedup();
+        let rebuilt = self.candidates_of(&reflood);
         let mut change = Change::default();
         let mut removed = Vec::new();
         let mut touched_bounds = Vec::new();
@@ -726,12 +721,7 @@ impl Greedy {
                 });
         self.renumber(candidates, &remap, made);
         // The removed generators come back as the candidates their facets induce now.
-        let mut readded: Vec<u32> = removed_facets
-            .iter()
-            .map(|&f| self.candidates.of_facet[f as usize])
-            .collect();
-        readded.sort_unstable();
-        readded.dedup();
+        let readded = self.candidates_of(&removed_facets);
         let mut scratch = std::mem::take(&mut self.scratch);
         for &c in &readded {
             let added = self.apply(input, Operator::Add(c), &mut scratch);
@@ -800,6 +790,17 @@ impl Greedy {
             remap,
             change,
         }
+    }
+
+    /// The candidates of `facets`, sorted, without repeats.
+    fn candidates_of(&self, facets: &[u32]) -> Vec<u32> {
+        let mut candidates: Vec<u32> = facets
+            .iter()
+            .map(|&f| self.candidates.of_facet[f as usize])
+            .collect();
+        candidates.sort_unstable();
+        candidates.dedup();
+        candidates
     }
 
     /// Replaces the candidates by `candidates` after an edit: `remap` gives the new index of each
