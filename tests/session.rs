@@ -453,3 +453,23 @@ fn bad_edits_are_typed_errors_and_change_nothing() {
     );
     assert!(session.is_done());
 }
+
+/// With a candidate ε-net an edit falls back to a warm rebuild of the greedy, which still ends in
+/// a locally optimal state and a valid polygon mesh.
+#[test]
+fn an_edit_with_a_candidate_net_rebuilds_warm() {
+    let mut params = Params::default();
+    params.decomposition.candidates = rectmesh::decomposition::CandidateSelection::Net {
+        metric_tolerance: 0.2,
+        normal_tolerance_deg: 5.0,
+    };
+    let mut session = Session::new(sphere(10), params).unwrap();
+    assert!(session.run());
+    let moves = disc_moves(&session.surface().mesh);
+    assert!(session.move_vertices(&moves).unwrap() > 0);
+    assert!(session.run());
+    assert_eq!(session.decomposition().warm_starts, 1);
+    assert_eq!(session.decomposition().edits, 0);
+    assert_locally_optimal(&mut session);
+    session.result().unwrap().mesh.validate().unwrap();
+}

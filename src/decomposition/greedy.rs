@@ -516,6 +516,8 @@ pub struct EditOutcome {
     /// The facets whose coverage and the vertices whose conformity the removals and re-additions
     /// changed.
     pub change: Change,
+    /// The edit fell back to a warm rebuild (candidate ε-net): every candidate was rebuilt.
+    pub warm: bool,
 }
 
 /// The greedy optimisation state: generators, coverage, vertex coverage, energies and the queue.
@@ -687,6 +689,7 @@ impl Greedy {
                 rebuilt: self.candidates.len(),
                 removed,
                 readded: self.generators(),
+                warm: true,
                 remap: vec![u32::MAX; old],
                 change: Change {
                     facets: (0..input.geometry.len() as u32).collect(),
@@ -789,6 +792,7 @@ impl Greedy {
             readded,
             remap,
             change,
+            warm: false,
         }
     }
 

@@ -54,8 +54,8 @@ pub struct DecompositionState {
     pub seconds: f64,
     /// Operators applied since the World was initialised, over every rebuild of the greedy.
     pub applied: usize,
-    /// Rebuilds that started warm, from the previous generators (an edit before the greedy
-    /// existed in this World's state is one).
+    /// Edits taken by a warm rebuild from the previous generators (with a candidate ε-net,
+    /// [`Greedy::edit`] falls back to one).
     pub warm_starts: usize,
     /// Edits applied to the greedy state incrementally ([`Greedy::edit`]).
     pub edits: usize,
@@ -155,6 +155,7 @@ pub fn decomposition_system(
         } = &mut *state;
         let greedy = greedy.as_mut().expect("checked");
         let outcome = pool.install(|| greedy.edit(&input, &edit));
+        let warm = outcome.warm;
         // Mirror what the removals and re-additions changed, despawn the removed generators'
         // entities, renumber the others' candidates and spawn the re-added ones.
         for &f in &outcome.change.facets {
@@ -190,18 +191,13 @@ pub fn decomposition_system(
         conformity_changed.write(ConformityChanged {
             vertices: outcome.change.vertices,
         });
-        state.edits += 1;
+        state.edits += !warm as usize;
+        state.warm_starts += warm as usize;
         sink.send(EngineEvent::PhaseStarted {
             phase: Phase::Decomposition,
             total: 0,
         });
     } else if rebuild {
-        // The previous generators, by facet, seed a warm start after an edit.
-        let previous: Option<Vec<u32>> = state
-            .greedy
-            .as_ref()
-            .filter(|_| edit.is_some())
-            .map(|g| g.generator_facets());
         let removed: Vec<u32> = state.entities.keys().copied().collect();
         for (_, e) in state.entities.drain() {
             commands.entity(e).despawn();
@@ -218,10 +214,7 @@ pub fn decomposition_system(
             total: 0,
         });
         let decomposition = params.decomposition;
-        let greedy = match &previous {
-            Some(facets) => pool.install(|| Greedy::warm(&input, decomposition, facets)),
-            None => pool.install(|| Greedy::new(&input, decomposition)),
-        };
+        let greedy = pool.install(|| Greedy::new(&input, decomposition));
         // Mirror the starting state whole: coverage, conformity and one entity per generator.
         for (c, &v) in coverage.iter_mut().zip(greedy.coverage()) {
             c.0 = v;
@@ -247,7 +240,6 @@ pub fn decomposition_system(
                 vertices: (0..nv as u32).collect(),
             });
         }
-        state.warm_starts += previous.is_some() as usize;
         state.greedy = Some(greedy);
     }
     let DecompositionState {

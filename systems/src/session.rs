@@ -302,8 +302,8 @@ impl Session {
     /// [`MeshEdited`] names those facets with their previous normals and the moved vertices with
     /// their previous positions. At the next step the metric is recomputed only on the dirty set
     /// D_M (`notes/algorithm.md` §7) — or whole, if the edit changed the largest facet area's power
-    /// of two, on which the exact normal sums' rounding depends, and then the greedy restarts warm
-    /// from the current generators — the greedy takes the edit incrementally
+    /// of two, on which the exact normal sums' rounding depends, and then the greedy restarts cold
+    /// — the greedy takes the edit incrementally
     /// ([`rectmesh::decomposition::Greedy::edit`]: only the candidates whose flood can have
     /// changed are rebuilt and only the operators near them re-costed), and the meshing re-runs
     /// whole. The previous result stays readable through [`Session::result`] until the new one
