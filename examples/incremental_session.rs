@@ -9,47 +9,103 @@
 //! with a lower bound) and applied after the edit, the energy before the edit and the final
 //! energies of the incremental and the fresh run, and their wall times, whole and per stage.
 //!
-//! `cargo run --release -p rectmesh --example incremental_session [-- LEVEL]`
+//! With a mesh file instead of a level, the edit moves the 1% of the vertices nearest to vertex 0
+//! by 2% of that disc's radius along their normals (the benchmark on `amo.off`).
+//!
+//! `cargo run --release -p rectmesh --example incremental_session [-- LEVEL | MESH]`
 
 use glam::DVec3;
+use rectmesh::TriMesh;
 use rectmesh::components::VertexId;
 use rectmesh::shapes::{Shape, ShapeParams, generate};
 use rectmesh_systems::metric::MetricReport;
 use rectmesh_systems::{Params, Session};
+use std::path::Path;
 use std::time::Instant;
 
+/// The sphere's edit: every vertex of the cap cos θ = 0.98 around vertex 0 (1% of the area) moved
+/// by 2% of θ along its normal.
+fn sphere_disc_moves(mesh: &TriMesh) -> Vec<(VertexId, DVec3)> {
+    let centre = mesh.positions[0].normalize();
+    let radius = 0.98f64.acos();
+    mesh.positions
+        .iter()
+        .enumerate()
+        .filter(|(_, p)| p.normalize().dot(centre) >= 0.98)
+        .map(|(v, p)| (VertexId(v as u32), *p + p.normalize() * (0.02 * radius)))
+        .collect()
+}
+
+/// A mesh file's edit: the `fraction` of the vertices nearest to vertex 0 moved by 2% of their
+/// largest distance to it along their area-weighted normals.
+fn nearest_vertices_moves(mesh: &TriMesh, fraction: f64) -> Vec<(VertexId, DVec3)> {
+    let mut normals = vec![DVec3::ZERO; mesh.vertex_count()];
+    for t in &mesh.triangles {
+        let [a, b, c] = t.map(|v| mesh.positions[v as usize]);
+        let n = (b - a).cross(c - a);
+        for v in t {
+            normals[*v as usize] += n;
+        }
+    }
+    let centre = mesh.positions[0];
+    let mut by_distance: Vec<u32> = (0..mesh.vertex_count() as u32).collect();
+    by_distance.sort_by(|&a, &b| {
+        let da = mesh.positions[a as usize].distance(centre);
+        let db = mesh.positions[b as usize].distance(centre);
+        da.total_cmp(&db)
+    });
+    let count = ((mesh.vertex_count() as f64 * fraction).ceil() as usize).max(1);
+    let disc = &by_distance[..count];
+    let radius = mesh.positions[disc[count - 1] as usize].distance(centre);
+    disc.iter()
+        .map(|&v| {
+            let p = mesh.positions[v as usize];
+            (
+                VertexId(v),
+                p + normals[v as usize].normalize_or_zero() * (0.02 * radius),
+            )
+        })
+        .collect()
+}
+
 fn main() {
-    let level: u32 = std::env::args()
-        .nth(1)
-        .and_then(|a| a.parse().ok())
-        .unwrap_or(50);
-    let mesh = generate(
-        Shape::Sphere,
-        &ShapeParams {
-            resolution: level,
-            jitter: 0.0,
-            seed: 1,
-        },
-    );
+    let arg = std::env::args().nth(1);
+    let (mesh, label, sphere) = match arg.as_deref().map(|a| (a, a.parse::<u32>())) {
+        Some((file, Err(_))) => {
+            let loaded = rectmesh::io::load(Path::new(file)).unwrap_or_else(|e| {
+                eprintln!("incremental_session: {e}");
+                std::process::exit(1)
+            });
+            (loaded.mesh, file.to_string(), false)
+        }
+        level => {
+            let level = level.and_then(|(_, l)| l.ok()).unwrap_or(50);
+            let mesh = generate(
+                Shape::Sphere,
+                &ShapeParams {
+                    resolution: level,
+                    jitter: 0.0,
+                    seed: 1,
+                },
+            );
+            (mesh, format!("sphere level {level}"), true)
+        }
+    };
     let mut params = Params::default();
     params.metric.epsilon_deg = 15.0;
 
     let start = Instant::now();
-    let mut session = Session::new(mesh, params).expect("a valid sphere");
+    let mut session = Session::new(mesh, params).expect("a valid mesh");
     session.run();
     let seconds_first = start.elapsed().as_secs_f64();
     let energy_before_edit = session.result().expect("a result").energy;
 
     let surface = &session.surface().mesh;
-    let centre = surface.positions[0].normalize();
-    let radius = 0.98f64.acos();
-    let moves: Vec<(VertexId, DVec3)> = surface
-        .positions
-        .iter()
-        .enumerate()
-        .filter(|(_, p)| p.normalize().dot(centre) >= 0.98)
-        .map(|(v, p)| (VertexId(v as u32), *p + p.normalize() * (0.02 * radius)))
-        .collect();
+    let moves = if sphere {
+        sphere_disc_moves(surface)
+    } else {
+        nearest_vertices_moves(surface, 0.01)
+    };
 
     let decomposition_seconds_before = session.decomposition().seconds;
     let (recosted_before, applied_before) = {
@@ -86,7 +142,7 @@ fn main() {
     });
     let scratch = fresh.result().expect("a result");
     let line = serde_json::json!({
-        "level": level,
+        "mesh": label,
         "facets": facets,
         "moved_vertices": moves.len(),
         "edited_facets": edited,
