@@ -832,7 +832,8 @@ impl Greedy {
             let placed_sets = self.sets[c].take();
             if to == u32::MAX {
                 if let Some(s) = cell.take() {
-                    *self.cache.held.get_mut() -= s.bytes();
+                    let held = self.cache.held.get_mut();
+                    *held = held.saturating_sub(s.bytes());
                 }
                 continue;
             }
@@ -876,13 +877,8 @@ impl Greedy {
             }
         }
         let heap = std::mem::take(&mut self.heap);
-        let map = |c: u32| {
-            if c == u32::MAX {
-                Some(c)
-            } else {
-                Some(remap[c as usize]).filter(|&c| c != u32::MAX)
-            }
-        };
+        // Entries naming a rebuilt candidate are dropped (it has no entries until re-costed).
+        let map = |c: u32| Some(remap[c as usize]).filter(|&c| c != u32::MAX);
         self.heap = heap
             .into_iter()
             .filter_map(|mut e| {
