@@ -21,20 +21,11 @@ use rectmesh::shapes::{Shape, ShapeParams, generate};
 use rectmesh_systems::metric::MetricReport;
 use rectmesh_systems::{Params, Session};
 use std::path::Path;
-use std::time::Instant;
 
-/// The sphere's edit: every vertex of the cap cos θ = 0.98 around vertex 0 (1% of the area) moved
-/// by 2% of θ along its normal.
-fn sphere_disc_moves(mesh: &TriMesh) -> Vec<(VertexId, DVec3)> {
-    let centre = mesh.positions[0].normalize();
-    let radius = 0.98f64.acos();
-    mesh.positions
-        .iter()
-        .enumerate()
-        .filter(|(_, p)| p.normalize().dot(centre) >= 0.98)
-        .map(|(v, p)| (VertexId(v as u32), *p + p.normalize() * (0.02 * radius)))
-        .collect()
-}
+#[path = "../tests/common/edits.rs"]
+mod edits;
+use edits::sphere_disc_moves;
+use std::time::Instant;
 
 /// A mesh file's edit: the `fraction` of the vertices nearest to vertex 0 moved by 2% of their
 /// largest distance to it along their area-weighted normals.

@@ -342,26 +342,13 @@ fn cancelling_leaves_a_session_that_reaches_the_same_result() {
     assert_eq!(outcome(&session), expected);
 }
 
-/// Moves of a geodesic disc covering 1% of the unit sphere's area (cap cos θ = 0.98, around the
-/// first vertex), each vertex displaced by 2% of the disc radius θ along its normal.
-fn disc_moves(mesh: &TriMesh) -> Vec<(VertexId, DVec3)> {
-    let centre = mesh.positions[0].normalize();
-    let radius = 0.98f64.acos();
-    mesh.positions
-        .iter()
-        .enumerate()
-        .filter(|(_, p)| p.normalize().dot(centre) >= 0.98)
-        .map(|(v, p)| (VertexId(v as u32), *p + p.normalize() * (0.02 * radius)))
-        .collect()
-}
-
 #[test]
 fn a_local_edit_recomputes_few_metrics_exactly() {
     let mut session = Session::new(sphere(12), Params::default()).unwrap();
     assert!(session.run());
     let n = session.surface().mesh.facet_count();
     let before = session.result().unwrap().mesh.clone();
-    let moves = disc_moves(&session.surface().mesh);
+    let moves = common::edits::sphere_disc_moves(&session.surface().mesh);
     assert!(moves.len() > 3);
     let edited = session.move_vertices(&moves).unwrap();
     assert!(edited > 0);
@@ -465,7 +452,7 @@ fn an_edit_with_a_candidate_net_rebuilds_warm() {
     };
     let mut session = Session::new(sphere(10), params).unwrap();
     assert!(session.run());
-    let moves = disc_moves(&session.surface().mesh);
+    let moves = common::edits::sphere_disc_moves(&session.surface().mesh);
     assert!(session.move_vertices(&moves).unwrap() > 0);
     assert!(session.run());
     assert_eq!(session.decomposition().warm_starts, 1);

@@ -21,7 +21,7 @@ use crate::decomposition::blockset::SpatialOrder;
 use glam::DVec3;
 use obvhs::aabb::Aabb;
 use rayon::prelude::*;
-use std::collections::HashSet;
+use std::collections::{HashMap, HashSet};
 
 /// What an edit of the surface changed, as the decomposition needs it to bound what it redoes.
 /// The topology (facets, vertices, adjacency) is unchanged.
@@ -59,11 +59,10 @@ pub(crate) fn reflood_set(
         metric_changed[f as usize] = true;
     }
     let mut moved = vec![false; nv];
-    let mut old_position = input.positions.to_vec();
-    for &(v, p) in &edit.moved {
+    for &(v, _) in &edit.moved {
         moved[v as usize] = true;
-        old_position[v as usize] = p;
     }
+    let old_position: HashMap<u32, DVec3> = edit.moved.iter().copied().collect();
     let boxes = edit_boxes(input, &old_position, &edit.geometry);
     let changed_centers: HashSet<[u64; 3]> = edit
         .metrics
@@ -102,7 +101,11 @@ pub(crate) fn reflood_set(
 /// Boxes (f32, rounded outward) around the vertices, at their old and new positions, of the
 /// edited facets, [`BOX_FACETS`] facets each, grouped along a Morton order of their centroids so
 /// that each box stays small.
-fn edit_boxes(input: &DecompositionInput<'_>, old_position: &[DVec3], edited: &[u32]) -> Vec<Aabb> {
+fn edit_boxes(
+    input: &DecompositionInput<'_>,
+    old_position: &HashMap<u32, DVec3>,
+    edited: &[u32],
+) -> Vec<Aabb> {
     if edited.is_empty() {
         return Vec::new();
     }
@@ -116,7 +119,8 @@ fn edit_boxes(input: &DecompositionInput<'_>, old_position: &[DVec3], edited: &[
             let (mut lo, mut hi) = (DVec3::INFINITY, DVec3::NEG_INFINITY);
             for &f in chunk {
                 for v in input.triangles[f as usize] {
-                    for p in [input.positions[v as usize], old_position[v as usize]] {
+                    let now = input.positions[v as usize];
+                    for p in [now, old_position.get(&v).copied().unwrap_or(now)] {
                         lo = lo.min(p);
                         hi = hi.max(p);
                     }

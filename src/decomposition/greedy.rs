@@ -722,6 +722,8 @@ impl Greedy {
                 .rebuilt(input, &reflood, &|g, facets, vertices, builder| {
                     CandidateSets::from_lists(input, order, u32::MAX, g, facets, vertices, builder)
                 });
+        // The candidates built anew have no queue entries yet.
+        let fresh: Vec<u32> = made.iter().map(|&(at, _)| at).collect();
         self.renumber(candidates, &remap, made);
         // The removed generators come back as the candidates their facets induce now.
         let readded = self.candidates_of(&removed_facets);
@@ -766,18 +768,6 @@ impl Greedy {
         near.dedup();
         self.retain_touching(input, &change.vertices, &mut near);
         dirty.extend(near);
-        // The candidates built anew have no queue entries yet.
-        let fresh: Vec<u32> = {
-            let mut kept = vec![false; self.candidates.len()];
-            for &c in &remap {
-                if c != u32::MAX {
-                    kept[c as usize] = true;
-                }
-            }
-            (0..self.candidates.len() as u32)
-                .filter(|&c| !kept[c as usize])
-                .collect()
-        };
         let rebuilt_count = fresh.len();
         dirty.extend(fresh);
         dirty.sort_unstable();

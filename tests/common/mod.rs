@@ -8,6 +8,8 @@ use rectmesh::metric::{FacetMetric, MetricInput, MetricParams, MetricStats, comp
 use rectmesh::topology::Topology;
 use std::path::{Path, PathBuf};
 
+pub mod edits;
+
 /// A mesh with its topology, facet geometry and metrics at ε, computed on a pool of `threads`.
 pub struct Prepared {
     pub mesh: TriMesh,
