@@ -1470,43 +1470,51 @@ impl Greedy {
         }
         let this = &*self;
         let alpha = self.params.energy.alpha;
-        let costs: Vec<(usize, f64, bool)> = work
-            .par_chunks(8)
-            .flat_map_iter(|chunk| {
-                let mut scratch = this.pool.take(input);
-                let mut costs = Vec::new();
-                for item in chunk {
-                    match item {
-                        Work::One(i) => costs.push(match ops[*i] {
-                            Operator::Add(o) if bounds => {
-                                (*i, this.add_bound(input, o, &mut scratch), false)
-                            }
-                            op => (
-                                *i,
-                                this.evaluate(input, op, &mut scratch).total(alpha),
-                                true,
-                            ),
-                        }),
-                        Work::Group(g, delete, relocations) => {
-                            let targets: Vec<u32> = relocations.iter().map(|&(_, t)| t).collect();
-                            let (deletion, keys) =
-                                this.relocation_bounds(input, *g, &targets, &mut scratch);
-                            if let Some(i) = delete {
-                                costs.push((*i, deletion.total(alpha), true));
-                            }
-                            costs.extend(
-                                relocations
-                                    .iter()
-                                    .zip(keys)
-                                    .map(|(&(i, _), k)| (i, k, false)),
-                            );
+        let cost_chunk = |chunk: &[Work]| {
+            let mut scratch = this.pool.take(input);
+            let mut costs = Vec::new();
+            for item in chunk {
+                match item {
+                    Work::One(i) => costs.push(match ops[*i] {
+                        Operator::Add(o) if bounds => {
+                            (*i, this.add_bound(input, o, &mut scratch), false)
                         }
+                        op => (
+                            *i,
+                            this.evaluate(input, op, &mut scratch).total(alpha),
+                            true,
+                        ),
+                    }),
+                    Work::Group(g, delete, relocations) => {
+                        let targets: Vec<u32> = relocations.iter().map(|&(_, t)| t).collect();
+                        let (deletion, keys) =
+                            this.relocation_bounds(input, *g, &targets, &mut scratch);
+                        if let Some(i) = delete {
+                            costs.push((*i, deletion.total(alpha), true));
+                        }
+                        costs.extend(
+                            relocations
+                                .iter()
+                                .zip(keys)
+                                .map(|(&(i, _), k)| (i, k, false)),
+                        );
                     }
                 }
-                this.pool.give_back(scratch);
-                costs
-            })
-            .collect();
+            }
+            this.pool.give_back(scratch);
+            costs
+        };
+        // Chunks of up to 8 items, at least one per thread; a single item is costed on this
+        // thread (waking the pool costs more than one evaluation).
+        let chunk = work
+            .len()
+            .div_ceil(rayon::current_num_threads())
+            .clamp(1, 8);
+        let costs: Vec<(usize, f64, bool)> = if work.len() <= 1 {
+            cost_chunk(&work)
+        } else {
+            work.par_chunks(chunk).flat_map_iter(cost_chunk).collect()
+        };
         for (i, key, exact) in costs {
             let op = ops[i];
             if exact {
@@ -1758,8 +1766,25 @@ impl Greedy {
                 continue;
             }
             if !entry.exact {
-                // A lower bound reached the top: replace it by the exact cost.
-                self.recost(input, &[entry.op], false);
+                // A lower bound reached the top: replace it by the exact cost, together with the
+                // bounds right below it (two per thread), in parallel. Evaluating an operator
+                // early does not change which is applied: that is always the least exact cost
+                // in (key, kind, ids) order, the bounds being no greater than their costs.
+                let mut batch = vec![entry.op];
+                let wanted = 2 * rayon::current_num_threads();
+                while batch.len() < wanted {
+                    match self.heap.peek() {
+                        Some(next) if !self.is_current(next) => {
+                            self.heap.pop();
+                        }
+                        Some(next) if !next.exact => {
+                            batch.push(next.op);
+                            self.heap.pop();
+                        }
+                        _ => break,
+                    }
+                }
+                self.recost(input, &batch, false);
                 continue;
             }
             let tau = 1e-9 * self.energy().max(1.0);
