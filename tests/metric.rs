@@ -270,26 +270,31 @@ fn projects_into(c: &Computed, region: &[usize], m: &FacetMetric, p: DVec3) -> b
     })
 }
 
+/// Every facet's rectangle contains its centroid and lies in the projection of its tolerance
+/// region. On the 180K-facet mesh (amo) the metric of a deterministic sample of 1,500 facets is
+/// computed (each from its own flood, which `shared_and_from_scratch_metrics_are_bit_identical`
+/// shows equals the whole-mesh computation), so the test stays within seconds in a debug build;
+/// `rectmesh-bench` computes amo whole.
 #[test]
 fn every_shared_mesh_has_valid_rectangles() {
     let paths = common::all_mesh_paths();
     for path in paths {
         let loaded = rectmesh::io::load(&path).unwrap_or_else(|e| panic!("{e}"));
-        let c = compute_on(loaded.mesh, 15.0, 2);
-        let n = c.metrics.len();
-        // Region checks cost Σ|B|; on the 180K-facet mesh a deterministic sample of facets is checked.
+        let n = loaded.mesh.facet_count();
         let stride = if n > 50_000 { n / 1500 } else { 1 };
+        let c = if stride > 1 {
+            common::Prepared::sampled(loaded.mesh, 15.0, 2, stride)
+        } else {
+            compute_on(loaded.mesh, 15.0, 2)
+        };
         let cos_eps = 15f64.to_radians().cos();
-        for (f, m) in c.metrics.iter().enumerate() {
+        for (f, m) in c.metrics.iter().enumerate().step_by(stride) {
             assert!(
                 m.linf(c.geometry[f].centroid) <= 1.0 + 1e-9,
                 "{}: facet {f} contains c(f)",
                 path.display()
             );
             assert!(m.area() > 0.0 && m.u.is_finite() && m.v.is_finite());
-            if f % stride != 0 {
-                continue;
-            }
             let region = tolerance_region(&c, f, cos_eps);
             for p in rectangle_samples(m) {
                 assert!(

@@ -4,7 +4,9 @@
 use rectmesh::TriMesh;
 use rectmesh::components::FacetGeometry;
 use rectmesh::decomposition::DecompositionInput;
-use rectmesh::metric::{FacetMetric, MetricInput, MetricParams, MetricStats, compute_metrics};
+use rectmesh::metric::{
+    FacetMetric, MetricInput, MetricParams, MetricStats, compute_metrics, compute_metrics_of,
+};
 use rectmesh::topology::Topology;
 use std::path::{Path, PathBuf};
 
@@ -44,6 +46,40 @@ impl Prepared {
             geometry,
             metrics,
             stats,
+        }
+    }
+
+    /// As [`Prepared::new`], but with the metrics of the facets `f` with `f % stride == 0` only
+    /// (the others stay default, and `stats` is empty): for checks on a sample of a large mesh.
+    pub fn sampled(mesh: TriMesh, epsilon_deg: f64, threads: usize, stride: usize) -> Self {
+        let topology = Topology::new(&mesh);
+        let geometry = FacetGeometry::of_mesh(&mesh, &topology);
+        let params = MetricParams {
+            epsilon_deg,
+            ..MetricParams::default()
+        };
+        let sample: Vec<u32> = (0..mesh.facet_count() as u32)
+            .step_by(stride.max(1))
+            .collect();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let computed = pool.install(|| {
+            let input = MetricInput::new(&mesh.positions, &mesh.triangles, &geometry, &topology);
+            compute_metrics_of(&input, &params, &sample)
+        });
+        let mut metrics = vec![FacetMetric::default(); mesh.facet_count()];
+        for (&f, m) in sample.iter().zip(computed) {
+            metrics[f as usize] = m;
+        }
+        Prepared {
+            cos_epsilon: params.cos_epsilon(),
+            mesh,
+            topology,
+            geometry,
+            metrics,
+            stats: MetricStats::default(),
         }
     }
 
