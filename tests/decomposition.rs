@@ -531,6 +531,57 @@ fn candidate_net_decimates_and_keeps_the_invariants() {
     assert_eq!(g.coverage_energy(), 0);
 }
 
+/// The automatic selection: its covering-work estimate is within a factor 2 of Σ_f |C(f)|
+/// measured by flooding every facet, it takes the ε-net (τ_m 0.5, τ_n ε/3) above its limit and
+/// every facet below, and a greedy built with it reports the selection it built.
+#[test]
+fn automatic_selection_estimates_the_covering_work() {
+    use rectmesh::decomposition::CandidateSelection;
+    for (mesh, epsilon) in [
+        (shape(Shape::Ellipsoid, 32, 0.0), 25.0),
+        (shape(Shape::Torus, 24, 0.3), 15.0),
+    ] {
+        let p = prepared(mesh, epsilon);
+        let input = p.input();
+        let mut scratch = FloodScratch::new(input.geometry.len(), input.positions.len());
+        let mut cov = Vec::new();
+        let mut measured = 0usize;
+        for f in 0..input.geometry.len() as u32 {
+            covering_set(&input, f, &mut scratch, &mut cov);
+            measured += cov.len();
+        }
+        let estimate = CandidateSelection::covering_work(&input);
+        let ratio = estimate / measured as f64;
+        assert!(
+            (0.5..=2.0).contains(&ratio),
+            "estimate {estimate} vs {measured}"
+        );
+        let auto = CandidateSelection::Auto;
+        assert_eq!(
+            auto.resolve_with_limit(&input, 0.5 * measured as f64),
+            CandidateSelection::Net {
+                metric_tolerance: CandidateSelection::AUTO_NET_METRIC_TOLERANCE,
+                normal_tolerance_deg: input.cos_epsilon.acos().to_degrees() / 3.0,
+            }
+        );
+        assert_eq!(
+            auto.resolve_with_limit(&input, 4.0 * measured as f64),
+            CandidateSelection::All
+        );
+        let net = CandidateSelection::Net {
+            metric_tolerance: 0.1,
+            normal_tolerance_deg: 1.0,
+        };
+        assert_eq!(
+            net.resolve_with_limit(&input, 0.0),
+            net,
+            "only Auto is resolved"
+        );
+        let g = Greedy::new(&input, DecompositionParams::default());
+        assert_eq!(g.params().candidates, CandidateSelection::All);
+    }
+}
+
 /// The [`SurfaceEdit`] between two preparations of the same topology: facets whose geometry or
 /// metric differs, and the moved vertices' old positions.
 fn edit_between(before: &Prepared, after: &Prepared) -> SurfaceEdit {

@@ -226,6 +226,10 @@ pub enum CandidateSelection {
     /// covering set merged into one candidate (lossless; the paper's candidate set).
     #[default]
     All,
+    /// [`CandidateSelection::All`] unless the covering floods would be too much work, then the
+    /// ε-net of [`CandidateSelection::AUTO_NET`] tolerances: resolved by
+    /// [`CandidateSelection::resolve`] when the candidates are built.
+    Auto,
     /// A metric ε-net (`notes/algorithm.md` §3.3), near-lossless and opt-in: facets are taken in
     /// decreasing rectangle area (then increasing id); a facet that is not yet represented becomes
     /// a candidate k and represents every unrepresented facet h of C(k) whose rectangle matches
@@ -239,6 +243,58 @@ pub enum CandidateSelection {
         /// τ_n in degrees.
         normal_tolerance_deg: f64,
     },
+}
+
+impl CandidateSelection {
+    /// Above this estimated Σ_f |C(f)| (facets visited by the candidates' covering floods),
+    /// [`CandidateSelection::Auto`] takes the ε-net. Every-facet candidates cost that many flood
+    /// visits to build and about as many set entries to hold, and the greedy's work per applied
+    /// operator grows with |C| too: at 1.3M (rocker-arm, 20K facets) the whole decomposition takes
+    /// ≈ 11 s; at ≈ 30M (the 50K-facet built-in sphere) ≈ 30 s; amo (180K facets, |C| ≈ 1,300,
+    /// ≈ 230M) did not finish in 45 minutes. (`docs/decisions/0010-automatic-candidate-net.md`.)
+    pub const AUTO_LIMIT: f64 = 50e6;
+
+    /// The ε-net [`CandidateSelection::Auto`] takes past [`CandidateSelection::AUTO_LIMIT`]:
+    /// τ_m = 0.5, τ_n = ε/3 (amo: 28,415 candidates instead of 180,220, converged in ≈ 90 s).
+    pub const AUTO_NET_METRIC_TOLERANCE: f64 = 0.5;
+
+    /// Σ_f |C(f)| estimated from the metrics: N rectangles of mean area R̄ over facets of mean area
+    /// A/N, N²R̄/A (the rectangle 4‖u‖‖v‖ is the covering set's extent in the tangent plane).
+    pub fn covering_work(input: &DecompositionInput<'_>) -> f64 {
+        let n = input.metrics.len() as f64;
+        let area: f64 = input.geometry.iter().map(|g| g.area).sum();
+        let rectangles: f64 = input.metrics.iter().map(FacetMetric::area).sum();
+        if area > 0.0 {
+            n * rectangles / area
+        } else {
+            0.0
+        }
+    }
+
+    /// The selection to build: `self`, with [`CandidateSelection::Auto`] replaced by
+    /// [`CandidateSelection::All`] or the ε-net (τ_n = ε/3 of the input's ε).
+    pub fn resolve(self, input: &DecompositionInput<'_>) -> CandidateSelection {
+        self.resolve_with_limit(input, Self::AUTO_LIMIT)
+    }
+
+    /// [`CandidateSelection::resolve`] with another limit of the estimated covering work.
+    pub fn resolve_with_limit(
+        self,
+        input: &DecompositionInput<'_>,
+        limit: f64,
+    ) -> CandidateSelection {
+        match self {
+            CandidateSelection::Auto if Self::covering_work(input) > limit => {
+                let epsilon_deg = input.cos_epsilon.clamp(-1.0, 1.0).acos().to_degrees();
+                CandidateSelection::Net {
+                    metric_tolerance: Self::AUTO_NET_METRIC_TOLERANCE,
+                    normal_tolerance_deg: epsilon_deg / 3.0,
+                }
+            }
+            CandidateSelection::Auto => CandidateSelection::All,
+            other => other,
+        }
+    }
 }
 
 /// Whether rectangle `h` is within `tol` of rectangle `k` corner for corner (each corner of either
@@ -386,8 +442,8 @@ impl Candidates {
         selection: CandidateSelection,
         keep: &KeepSets<'_, T>,
     ) -> (Self, Vec<T>) {
-        match selection {
-            CandidateSelection::All => Candidates::all(input, keep),
+        match selection.resolve(input) {
+            CandidateSelection::All | CandidateSelection::Auto => Candidates::all(input, keep),
             CandidateSelection::Net {
                 metric_tolerance,
                 normal_tolerance_deg,

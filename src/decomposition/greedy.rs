@@ -49,7 +49,8 @@ pub struct DecompositionParams {
     pub seed: u64,
     /// When dirty operators are re-costed. Default [`Recosting::Lazy`].
     pub recosting: Recosting,
-    /// Which facets induce candidates. Default [`CandidateSelection::All`].
+    /// Which facets induce candidates. Default [`CandidateSelection::Auto`]: every facet unless
+    /// that is too much work, then the ε-net.
     pub candidates: CandidateSelection,
 }
 
@@ -79,7 +80,7 @@ impl Default for DecompositionParams {
             relocate_fraction: 0.2,
             seed: 1,
             recosting: Recosting::default(),
-            candidates: CandidateSelection::All,
+            candidates: CandidateSelection::Auto,
         }
     }
 }
@@ -894,7 +895,10 @@ impl Greedy {
     }
 
     /// Candidates of `input` and an empty generator set; the queue is empty.
-    fn empty(input: &DecompositionInput<'_>, params: DecompositionParams) -> Self {
+    /// [`CandidateSelection::Auto`] is resolved here, once: [`Greedy::params`] holds the
+    /// selection built, which later edits keep.
+    fn empty(input: &DecompositionInput<'_>, mut params: DecompositionParams) -> Self {
+        params.candidates = params.candidates.resolve(input);
         let order = MeshOrder::of(input);
         // The sets of every candidate, from the floods that build the candidates.
         let (candidates, mut sets) =

@@ -150,9 +150,19 @@ struct RemeshArgs {
     relocate_fraction: f64,
     /// Select candidate generators by a metric ε-net of tolerance TAU (metric units, e.g. 0.2)
     /// instead of one per facet: near-lossless, much faster on smooth surfaces with large
-    /// rectangles (docs/decisions/0006-candidate-net.md).
-    #[arg(long, value_name = "TAU", allow_negative_numbers = true)]
+    /// rectangles (docs/decisions/0006-lazy-bounds-and-candidate-net.md). By default the net
+    /// (TAU 0.5) is taken only where one candidate per facet would be too much work
+    /// (docs/decisions/0010-automatic-candidate-net.md).
+    #[arg(
+        long,
+        value_name = "TAU",
+        allow_negative_numbers = true,
+        conflicts_with = "all_candidates"
+    )]
     candidate_net: Option<f64>,
+    /// One candidate generator per facet whatever the work (the paper's candidate set).
+    #[arg(long)]
+    all_candidates: bool,
     /// Write the energy log (one row per applied operator) as CSV here.
     #[arg(long, value_name = "FILE.csv")]
     energy_csv: Option<PathBuf>,

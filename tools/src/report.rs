@@ -134,8 +134,12 @@ pub struct ParamsReport {
     pub alpha: f64,
     pub seed: u64,
     pub relocate_fraction: f64,
-    /// τ_m of the candidate ε-net, null when every facet is a candidate.
+    /// τ_m of the candidate ε-net the candidates were built with, null when every facet is a
+    /// candidate.
     pub candidate_net: Option<f64>,
+    /// `all` (one candidate per facet), `net` (the ε-net), or `auto` when the run stopped before
+    /// the candidates were built.
+    pub candidates: &'static str,
     pub beta: f64,
 }
 

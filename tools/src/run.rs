@@ -240,6 +240,12 @@ fn run_pipeline(run: RunInput) -> Result<RunOutcome, CliError> {
             run.decomposition.energy.alpha,
         )
     });
+    // The selection the candidates were built with (Auto resolved), else the one asked for.
+    let built_selection = session
+        .decomposition()
+        .greedy
+        .as_ref()
+        .map_or(run.decomposition.candidates, |g| g.params().candidates);
     let report = Report {
         input: InputReport::new(run.label, &intake, facets, vertices),
         params: ParamsReport {
@@ -257,11 +263,16 @@ fn run_pipeline(run: RunInput) -> Result<RunOutcome, CliError> {
             alpha: run.decomposition.energy.alpha,
             seed: run.decomposition.seed,
             relocate_fraction: run.decomposition.relocate_fraction,
-            candidate_net: match run.decomposition.candidates {
-                CandidateSelection::All => None,
+            candidate_net: match built_selection {
                 CandidateSelection::Net {
                     metric_tolerance, ..
                 } => Some(metric_tolerance),
+                CandidateSelection::All | CandidateSelection::Auto => None,
+            },
+            candidates: match built_selection {
+                CandidateSelection::Net { .. } => "net",
+                CandidateSelection::All => "all",
+                CandidateSelection::Auto => "auto",
             },
         },
         timings_s: Timings {
@@ -434,6 +445,7 @@ fn decomposition_of(
     seed: u64,
     fraction: f64,
     net: Option<f64>,
+    all_candidates: bool,
     epsilon_deg: f64,
 ) -> Result<DecompositionParams, CliError> {
     if let Some(tau) = net
@@ -460,12 +472,14 @@ fn decomposition_of(
         },
         relocate_fraction: fraction,
         seed,
-        candidates: net.map_or(CandidateSelection::All, |metric_tolerance| {
-            CandidateSelection::Net {
+        candidates: match (net, all_candidates) {
+            (Some(metric_tolerance), _) => CandidateSelection::Net {
                 metric_tolerance,
                 normal_tolerance_deg: epsilon_deg / 3.0,
-            }
-        }),
+            },
+            (None, true) => CandidateSelection::All,
+            (None, false) => CandidateSelection::Auto,
+        },
         ..DecompositionParams::default()
     })
 }
@@ -496,6 +510,7 @@ pub fn remesh(args: &RemeshArgs, quiet: bool) -> Result<(), CliError> {
         args.seed,
         args.relocate_fraction,
         args.candidate_net,
+        args.all_candidates,
         args.epsilon,
     )?;
     if args.energy_csv.is_some() && args.until == Until::Metric {

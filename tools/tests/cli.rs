@@ -270,6 +270,11 @@ fn decomposition_report_and_energy_log() {
     let last = rows.last().unwrap();
     assert_eq!(last[3], "0", "E_v after the last step");
     assert!(r["params"]["candidate_net"].is_null());
+    assert_eq!(
+        r["params"]["candidates"].as_str(),
+        Some("all"),
+        "a small mesh keeps one candidate per facet by default"
+    );
     assert!(d["bounded_per_operator"].as_f64().unwrap() >= 0.0);
 
     // The candidate ε-net: recorded in the report, still one generator per face.
@@ -290,10 +295,27 @@ fn decomposition_report_and_energy_log() {
     assert!(o.status.success(), "{}", stderr(&o));
     let r = read_json(&dir.path().join("net.json"));
     assert_eq!(r["params"]["candidate_net"].as_f64(), Some(0.2));
+    assert_eq!(r["params"]["candidates"].as_str(), Some("net"));
     assert_eq!(r["decomposition"]["generators"].as_u64(), Some(6));
     assert!(
         r["decomposition"]["candidates"].as_u64().unwrap() <= d["candidates"].as_u64().unwrap()
     );
+
+    // One candidate per facet and a net at once: a usage error.
+    let o = rectmesh(
+        &[
+            "remesh",
+            "box.obj",
+            "--candidate-net",
+            "0.2",
+            "--all-candidates",
+            "-o",
+            "both.obj",
+        ],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(!dir.path().join("both.obj").exists());
 }
 
 #[test]

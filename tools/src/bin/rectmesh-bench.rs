@@ -8,7 +8,8 @@
 //! exact speed-ups must leave it unchanged.
 //!
 //! Environment: `NO_GREEDY=1` stops after the metric; `NET=τ` selects candidates by the metric
-//! ε-net with metric tolerance τ (normal tolerance ε/3); `EAGER=1` uses eager re-costing (the reference:
+//! ε-net with metric tolerance τ (normal tolerance ε/3), `ALL=1` one candidate per facet (the
+//! default is the automatic selection of the CLI); `EAGER=1` uses eager re-costing (the reference:
 //! the same result as the default lazy re-costing, with every dirty operator evaluated exactly);
 //! `BUDGET=N` stops the greedy after N applied operators (so the meshing stage can be timed on meshes
 //! whose decomposition does not converge quickly; the figures then describe an unconverged placement);
@@ -165,14 +166,22 @@ fn main() {
         } else {
             rectmesh::decomposition::Recosting::Lazy
         };
-        // NET=τ_m selects candidates by the metric ε-net (normal tolerance ε/3).
+        // NET=τ_m selects candidates by the metric ε-net (normal tolerance ε/3), ALL=1 one per
+        // facet; by default the selection is automatic, as in the CLI.
+        use rectmesh::decomposition::CandidateSelection;
         let candidates = match std::env::var("NET").ok().and_then(|t| t.parse().ok()) {
-            Some(metric_tolerance) => rectmesh::decomposition::CandidateSelection::Net {
+            Some(metric_tolerance) => CandidateSelection::Net {
                 metric_tolerance,
                 normal_tolerance_deg: params.epsilon_deg / 3.0,
             },
-            None => rectmesh::decomposition::CandidateSelection::All,
+            None if std::env::var_os("ALL").is_some() => CandidateSelection::All,
+            None => CandidateSelection::Auto,
         };
+        println!(
+            "  estimated covering work Σ|C| {:.3e} (automatic selection: {:?})",
+            CandidateSelection::covering_work(&dinput),
+            CandidateSelection::Auto.resolve(&dinput)
+        );
         let dparams = DecompositionParams {
             recosting,
             candidates,
