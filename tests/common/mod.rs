@@ -24,20 +24,52 @@ pub struct Prepared {
 
 impl Prepared {
     pub fn new(mesh: TriMesh, epsilon_deg: f64, threads: usize) -> Self {
+        Self::with(mesh, epsilon_deg, threads, |input, params| {
+            let mut metrics = vec![FacetMetric::default(); input.geometry.len()];
+            let stats = compute_metrics(input, params, &mut metrics, &|_| {});
+            (metrics, stats)
+        })
+    }
+
+    /// As [`Prepared::new`], but with the metrics of the facets `f` with `f % stride == 0` only
+    /// (the others stay default, and `stats` is empty): for checks on a sample of a large mesh.
+    pub fn sampled(mesh: TriMesh, epsilon_deg: f64, threads: usize, stride: usize) -> Self {
+        Self::with(mesh, epsilon_deg, threads, |input, params| {
+            let sample: Vec<u32> = (0..input.geometry.len() as u32)
+                .step_by(stride.max(1))
+                .collect();
+            let mut metrics = vec![FacetMetric::default(); input.geometry.len()];
+            for (&f, m) in sample
+                .iter()
+                .zip(compute_metrics_of(input, params, &sample))
+            {
+                metrics[f as usize] = m;
+            }
+            (metrics, MetricStats::default())
+        })
+    }
+
+    /// The mesh with its topology and geometry, and the metrics `compute` gives at ε on a pool of
+    /// `threads`.
+    fn with(
+        mesh: TriMesh,
+        epsilon_deg: f64,
+        threads: usize,
+        compute: impl FnOnce(&MetricInput<'_>, &MetricParams) -> (Vec<FacetMetric>, MetricStats) + Send,
+    ) -> Self {
         let topology = Topology::new(&mesh);
         let geometry = FacetGeometry::of_mesh(&mesh, &topology);
         let params = MetricParams {
             epsilon_deg,
             ..MetricParams::default()
         };
-        let mut metrics = vec![FacetMetric::default(); mesh.facet_count()];
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
             .unwrap();
-        let stats = pool.install(|| {
+        let (metrics, stats) = pool.install(|| {
             let input = MetricInput::new(&mesh.positions, &mesh.triangles, &geometry, &topology);
-            compute_metrics(&input, &params, &mut metrics, &|_| {})
+            compute(&input, &params)
         });
         Prepared {
             cos_epsilon: params.cos_epsilon(),
@@ -46,40 +78,6 @@ impl Prepared {
             geometry,
             metrics,
             stats,
-        }
-    }
-
-    /// As [`Prepared::new`], but with the metrics of the facets `f` with `f % stride == 0` only
-    /// (the others stay default, and `stats` is empty): for checks on a sample of a large mesh.
-    pub fn sampled(mesh: TriMesh, epsilon_deg: f64, threads: usize, stride: usize) -> Self {
-        let topology = Topology::new(&mesh);
-        let geometry = FacetGeometry::of_mesh(&mesh, &topology);
-        let params = MetricParams {
-            epsilon_deg,
-            ..MetricParams::default()
-        };
-        let sample: Vec<u32> = (0..mesh.facet_count() as u32)
-            .step_by(stride.max(1))
-            .collect();
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        let computed = pool.install(|| {
-            let input = MetricInput::new(&mesh.positions, &mesh.triangles, &geometry, &topology);
-            compute_metrics_of(&input, &params, &sample)
-        });
-        let mut metrics = vec![FacetMetric::default(); mesh.facet_count()];
-        for (&f, m) in sample.iter().zip(computed) {
-            metrics[f as usize] = m;
-        }
-        Prepared {
-            cos_epsilon: params.cos_epsilon(),
-            mesh,
-            topology,
-            geometry,
-            metrics,
-            stats: MetricStats::default(),
         }
     }
 
