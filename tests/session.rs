@@ -460,3 +460,44 @@ fn an_edit_with_a_candidate_net_rebuilds_warm() {
     assert_locally_optimal(&mut session);
     session.result().unwrap().mesh.validate().unwrap();
 }
+
+/// An edit and an α change made while the requested stages stop at the metric are not lost: when
+/// the host asks for the whole method again, the greedy takes them (its candidates are those of a
+/// fresh start on the edited mesh, its α the new one) and ends exact and locally optimal.
+#[test]
+fn changes_made_while_stopped_at_the_metric_are_taken_later() {
+    use rectmesh_systems::Stage;
+    let mut session = Session::new(sphere(12), Params::default()).unwrap();
+    assert!(session.run());
+    session.world_mut().resource_mut::<Params>().until = Stage::Metric;
+    let moves = common::edits::sphere_disc_moves(&session.surface().mesh);
+    session.move_vertices(&moves).unwrap();
+    session.set_alpha(2.0).unwrap();
+    assert!(session.run());
+    assert_eq!(session.decomposition().edits, 0, "nothing taken yet");
+    session.world_mut().resource_mut::<Params>().until = Stage::Mesh;
+    assert!(session.run());
+    assert_eq!(
+        session.decomposition().edits,
+        1,
+        "the edit taken incrementally"
+    );
+
+    let reference = common::Prepared::new(session.surface().mesh.clone(), 15.0, 1);
+    let input = reference.input();
+    let greedy = session.decomposition().greedy.as_ref().unwrap();
+    assert_eq!(greedy.params().energy.alpha, 2.0);
+    let fresh = Candidates::new(&input);
+    assert_eq!(greedy.candidates().list, fresh.list);
+    assert_eq!(greedy.candidates().of_facet, fresh.of_facet);
+    let (ev, ef) = energy_from_scratch(
+        &input,
+        greedy.candidates(),
+        &greedy.params().energy,
+        &greedy.generators(),
+    );
+    assert_eq!(greedy.coverage_energy(), ev);
+    assert!((greedy.conformity_energy() - ef).abs() <= 1e-9 * ef.max(1.0));
+    assert_locally_optimal(&mut session);
+    assert!(session.result().unwrap().up_to_date);
+}

@@ -59,6 +59,9 @@ pub struct DecompositionState {
     pub warm_starts: usize,
     /// Edits applied to the greedy state incrementally ([`Greedy::edit`]).
     pub edits: usize,
+    /// Metric changes read but not yet taken, because the requested stages stopped before the
+    /// decomposition: `Some(Some(edit))` vertex edits (merged), `Some(None)` a whole change.
+    pending: Option<Option<SurfaceEdit>>,
 }
 
 impl DecompositionState {
@@ -93,20 +96,30 @@ pub fn decomposition_system(
     mut coverage_changed: MessageWriter<CoverageChanged>,
     mut conformity_changed: MessageWriter<ConformityChanged>,
 ) {
-    let rebuild = !metrics_changed.is_empty();
     // The incremental path needs every change to be an edit and a previous state; the edits of
-    // several messages merge (the earliest old position of a vertex wins).
-    let mut edit = Some(SurfaceEdit::default());
+    // several messages merge (the earliest old position of a vertex wins), with those still
+    // pending from runs that stopped before this stage (taken first: they are older).
     for m in metrics_changed.read() {
-        match (&mut edit, &m.edit) {
+        let edit = state
+            .pending
+            .get_or_insert_with(|| Some(SurfaceEdit::default()));
+        match (edit, &m.edit) {
             (Some(all), Some(e)) => {
                 all.geometry.extend_from_slice(&e.geometry);
                 all.metrics.extend_from_slice(&e.metrics);
                 all.moved.extend_from_slice(&e.moved);
             }
-            _ => edit = None,
+            (edit, _) => *edit = None,
         }
     }
+    // α is compared with the greedy's own below, so a change made while the requested stages
+    // stopped earlier is not lost with its message.
+    alpha_changed.clear();
+    if params.until < Stage::Decomposition {
+        return;
+    }
+    let rebuild = state.pending.is_some();
+    let mut edit = state.pending.take().flatten();
     if let Some(e) = &mut edit {
         e.geometry.sort_unstable();
         e.geometry.dedup();
@@ -114,11 +127,6 @@ pub fn decomposition_system(
         e.metrics.dedup();
         e.moved.sort_by_key(|m| m.0);
         e.moved.dedup_by_key(|m| m.0);
-    }
-    let realpha = !alpha_changed.is_empty();
-    alpha_changed.clear();
-    if params.until < Stage::Decomposition {
-        return;
     }
     let Some(surface) = surface else { return };
     let n = surface.mesh.facet_count();
@@ -253,7 +261,8 @@ pub fn decomposition_system(
         return;
     };
     let alpha = params.decomposition.energy.alpha;
-    if realpha && !rebuild && greedy.params().energy.alpha != alpha {
+    // (After a cold rebuild the greedy has it already; after an edit it may not.)
+    if greedy.params().energy.alpha != alpha {
         // The metric and the candidates do not depend on α: re-key and resume.
         sink.send(EngineEvent::PhaseStarted {
             phase: Phase::Decomposition,
