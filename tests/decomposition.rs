@@ -674,3 +674,101 @@ fn an_edit_rebuilds_only_what_changed_and_keeps_the_invariants() {
         current = after;
     }
 }
+
+/// Asserts that `c` is a valid candidate set of `input`: every facet lies in C of its candidate,
+/// every candidate represents its own facet, and sizes, V₂ bounds and reach are those of a flood
+/// on `input`.
+fn assert_valid_candidates(
+    c: &Candidates,
+    input: &rectmesh::decomposition::DecompositionInput<'_>,
+    what: &str,
+) {
+    let mut scratch = FloodScratch::new(input.geometry.len(), input.positions.len());
+    let mut cov = Vec::new();
+    for (i, cand) in c.list.iter().enumerate() {
+        assert_eq!(
+            c.of_facet[cand.facet as usize] as usize, i,
+            "{what}: candidate {i} represents its facet"
+        );
+        covering_set(input, cand.facet, &mut scratch, &mut cov);
+        assert_eq!(
+            cand.covering_size as usize,
+            cov.len(),
+            "{what}: |C| of candidate {i}"
+        );
+    }
+    let fresh_bounds = Candidates::new(input);
+    for (i, cand) in c.list.iter().enumerate() {
+        let j = fresh_bounds.of_facet[cand.facet as usize] as usize;
+        if fresh_bounds.list[j].facet == cand.facet {
+            let (a, b) = (c.bounds[i], fresh_bounds.bounds[j]);
+            assert_eq!(
+                (a.min, a.max),
+                (b.min, b.max),
+                "{what}: V₂ bounds of candidate {i}"
+            );
+            assert_eq!(
+                c.reach[i], fresh_bounds.reach[j],
+                "{what}: reach of candidate {i}"
+            );
+        }
+    }
+    for (f, &k) in c.of_facet.iter().enumerate() {
+        covering_set(input, c.list[k as usize].facet, &mut scratch, &mut cov);
+        assert!(
+            cov.contains(&(f as u32)),
+            "{what}: facet {f} outside C of its candidate"
+        );
+    }
+}
+
+/// With a candidate ε-net an edit re-floods part of the surface only and leaves a valid net:
+/// every facet in C of its candidate, the candidates of untouched facets unchanged, exact
+/// energies, and a locally optimal state after the next run.
+#[test]
+fn an_edit_with_a_candidate_net_keeps_a_valid_net() {
+    use rectmesh::decomposition::CandidateSelection;
+    let net = DecompositionParams {
+        candidates: CandidateSelection::Net {
+            metric_tolerance: 0.2,
+            normal_tolerance_deg: 5.0,
+        },
+        ..params(0.5)
+    };
+    let before = prepared(shape(Shape::Torus, 20, 0.2), 15.0);
+    let input = before.input();
+    let mut g = Greedy::new(&input, net);
+    g.run(&input);
+    let n = before.geometry.len();
+    let old = g.candidates().clone();
+    let mut mesh = before.mesh.clone();
+    let centre = mesh.positions[0];
+    for p in &mut mesh.positions {
+        if p.distance(centre) < 0.3 {
+            *p += glam::DVec3::Z * 0.03;
+        }
+    }
+    let after = prepared(mesh, 15.0);
+    let edit = edit_between(&before, &after);
+    let input = after.input();
+    let outcome = g.edit(&input, &edit);
+    assert!(
+        outcome.reflooded > 0 && outcome.reflooded < n / 2,
+        "{} of {n} re-flooded",
+        outcome.reflooded
+    );
+    assert_valid_candidates(g.candidates(), &input, "net after the edit");
+    for (c, &to) in outcome.remap.iter().enumerate() {
+        if to != u32::MAX {
+            assert_eq!(
+                g.candidates().list[to as usize],
+                old.list[c],
+                "kept candidate {c}"
+            );
+        }
+    }
+    assert!(outcome.remap.iter().filter(|&&to| to != u32::MAX).count() > old.len() / 2);
+    assert_energies_exact(&g, &input);
+    g.run(&input);
+    assert_exact_and_locally_optimal(&g, &input);
+}

@@ -381,7 +381,6 @@ fn a_local_edit_recomputes_few_metrics_exactly() {
     );
     // The greedy took the edit incrementally: its candidates are those of a fresh start, and its
     // tracked energies those of its generators evaluated from scratch.
-    assert_eq!(session.decomposition().warm_starts, 0);
     assert_eq!(session.decomposition().edits, 1);
     {
         let input = reference.input();
@@ -441,10 +440,10 @@ fn bad_edits_are_typed_errors_and_change_nothing() {
     assert!(session.is_done());
 }
 
-/// With a candidate ε-net an edit falls back to a warm rebuild of the greedy, which still ends in
-/// a locally optimal state and a valid polygon mesh.
+/// With a candidate ε-net an edit is taken incrementally too (the freed facets go through the net
+/// rule again), and the session still ends in a locally optimal state and a valid polygon mesh.
 #[test]
-fn an_edit_with_a_candidate_net_rebuilds_warm() {
+fn an_edit_with_a_candidate_net_is_incremental() {
     let mut params = Params::default();
     params.decomposition.candidates = rectmesh::decomposition::CandidateSelection::Net {
         metric_tolerance: 0.2,
@@ -455,8 +454,7 @@ fn an_edit_with_a_candidate_net_rebuilds_warm() {
     let moves = common::edits::sphere_disc_moves(&session.surface().mesh);
     assert!(session.move_vertices(&moves).unwrap() > 0);
     assert!(session.run());
-    assert_eq!(session.decomposition().warm_starts, 1);
-    assert_eq!(session.decomposition().edits, 0);
+    assert_eq!(session.decomposition().edits, 1);
     assert_locally_optimal(&mut session);
     session.result().unwrap().mesh.validate().unwrap();
 }

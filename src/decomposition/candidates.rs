@@ -24,6 +24,7 @@ use obvhs::aabb::Aabb;
 use obvhs::bvh2::Bvh2;
 use obvhs::bvh2::builder::build_bvh2;
 use rayon::prelude::*;
+use std::collections::HashMap;
 
 /// What the decomposition reads: the mesh, facet geometry, the metrics and ε.
 #[derive(Clone, Copy, Debug)]
@@ -336,7 +337,8 @@ pub struct Candidates {
     pub reach: Vec<f64>,
     /// The flood extent of each facet: the box (f32, rounded outward) of every vertex of the
     /// facets its construction floods accepted (C, and F₂ for a representative), which an edit
-    /// elsewhere cannot change ([`super::edit`]). Empty for a [`CandidateSelection::Net`].
+    /// elsewhere cannot change ([`super::edit`]). A facet an ε-net represents by another has its
+    /// candidate's extent.
     pub extent: Vec<Aabb>,
     bvh: Bvh2,
 }
@@ -391,10 +393,12 @@ struct FacetFlood<T> {
     kept: Option<T>,
 }
 
-/// The construction flood of facet `g` ([`FacetFlood`]).
+/// The construction flood of facet `g` ([`FacetFlood`]); with `merge` false (an ε-net's kept
+/// candidate) g represents itself.
 fn flood_facet<T>(
     input: &DecompositionInput<'_>,
     g: u32,
+    merge: bool,
     scratch: &mut FloodScratch,
     cov: &mut Vec<u32>,
     verts: &mut Vec<u32>,
@@ -403,12 +407,15 @@ fn flood_facet<T>(
     scratch.extent = Some((DVec3::INFINITY, DVec3::NEG_INFINITY));
     covering_set(input, g, scratch, cov);
     let mine = &input.metrics[g as usize];
-    let rep = cov
-        .iter()
-        .copied()
-        .filter(|&h| input.metrics[h as usize] == *mine)
-        .min()
-        .unwrap_or(g);
+    let rep = if merge {
+        cov.iter()
+            .copied()
+            .filter(|&h| input.metrics[h as usize] == *mine)
+            .min()
+            .unwrap_or(g)
+    } else {
+        g
+    };
     let mut flood = FacetFlood {
         rep,
         extent: Aabb::empty(),
@@ -426,6 +433,108 @@ fn flood_facet<T>(
     let (lo, hi) = scratch.extent.take().expect("tracked");
     flood.extent = outward_aabb(lo, hi);
     flood
+}
+
+/// The ε-net rule over `order` (facets; taken in decreasing rectangle area, then increasing
+/// id): a facet f with `represented[f] == u32::MAX` becomes the next kept candidate k (its index in
+/// the returned list of generator facets) and represents every such facet h of C(f) whose
+/// rectangle matches f's; other values of `represented` are left alone (facets that keep a
+/// candidate of their own).
+///
+/// Speculatively in parallel, chunk by chunk: the covering flood of every facet of the chunk not
+/// represented when the chunk starts, with the facets of its C whose rectangles match (a property
+/// of the two metrics alone); then, in order, exactly the sequential rule. A facet represented by
+/// an earlier one of its own chunk wastes its flood, which is rare as the area order scatters
+/// consecutive facets over the surface.
+fn net_pass(
+    input: &DecompositionInput<'_>,
+    order: &[u32],
+    represented: &mut [u32],
+    tol: f64,
+    cos_normal: f64,
+) -> Vec<u32> {
+    let n = input.geometry.len();
+    let nv = input.positions.len();
+    let mut order = order.to_vec();
+    order.sort_by(|&a, &b| {
+        let (ma, mb) = (&input.metrics[a as usize], &input.metrics[b as usize]);
+        mb.area().total_cmp(&ma.area()).then(a.cmp(&b))
+    });
+    let mut kept: Vec<u32> = Vec::new();
+    const CHUNK: usize = 512;
+    let pool = std::sync::Mutex::new(Vec::new());
+    for chunk in order.chunks(CHUNK) {
+        let free = &*represented;
+        let floods: Vec<(u32, Vec<u32>)> = chunk
+            .par_chunks(64)
+            .flat_map_iter(|part| {
+                let taken = pool.lock().expect("scratch pool").pop();
+                let (mut scratch, mut cov) =
+                    taken.unwrap_or_else(|| (FloodScratch::new(n, nv), Vec::new()));
+                let out: Vec<(u32, Vec<u32>)> = part
+                    .iter()
+                    .filter(|&&f| free[f as usize] == u32::MAX)
+                    .map(|&f| {
+                        let mine = &input.metrics[f as usize];
+                        covering_set(input, f, &mut scratch, &mut cov);
+                        let matches = cov
+                            .iter()
+                            .copied()
+                            .filter(|&h| {
+                                h != f
+                                    && free[h as usize] == u32::MAX
+                                    && rectangles_match(
+                                        mine,
+                                        &input.metrics[h as usize],
+                                        tol,
+                                        cos_normal,
+                                    )
+                            })
+                            .collect();
+                        (f, matches)
+                    })
+                    .collect();
+                pool.lock().expect("scratch pool").push((scratch, cov));
+                out
+            })
+            .collect();
+        for (f, matches) in floods {
+            if represented[f as usize] != u32::MAX {
+                continue;
+            }
+            let c = kept.len() as u32;
+            represented[f as usize] = c;
+            for h in matches {
+                if represented[h as usize] == u32::MAX {
+                    represented[h as usize] = c;
+                }
+            }
+            kept.push(f);
+        }
+    }
+    kept
+}
+
+/// The construction floods of an ε-net's kept candidates (generator facets), in parallel, in
+/// increasing facet order.
+fn net_floods<T: Send>(
+    input: &DecompositionInput<'_>,
+    kept: &[u32],
+    keep: &KeepSets<'_, T>,
+) -> Vec<(u32, FacetFlood<T>)> {
+    let n = input.geometry.len();
+    let nv = input.positions.len();
+    let mut facets = kept.to_vec();
+    facets.sort_unstable();
+    facets
+        .par_iter()
+        .map_init(
+            || (FloodScratch::new(n, nv), Vec::new(), Vec::new()),
+            |(scratch, cov, verts), &g| {
+                (g, flood_facet(input, g, false, scratch, cov, verts, keep))
+            },
+        )
+        .collect()
 }
 
 impl Candidates {
@@ -456,9 +565,9 @@ impl Candidates {
         }
     }
 
-    /// The metric ε-net of [`CandidateSelection::Net`]: one covering flood per kept candidate
-    /// (sequential, as each depends on what earlier ones represent), then their V₂ bounds in
-    /// parallel.
+    /// The metric ε-net of [`CandidateSelection::Net`] over every facet ([`net_pass`]), then the
+    /// kept candidates' construction floods in parallel. A represented facet's flood extent is
+    /// its candidate's: what it depends on is that flood and the two metrics.
     fn net<T: Send>(
         input: &DecompositionInput<'_>,
         tol: f64,
@@ -466,113 +575,26 @@ impl Candidates {
         keep: &KeepSets<'_, T>,
     ) -> (Self, Vec<T>) {
         let n = input.geometry.len();
-        let nv = input.positions.len();
-        let mut order: Vec<u32> = (0..n as u32).collect();
-        order.sort_by(|&a, &b| {
-            let (ma, mb) = (&input.metrics[a as usize], &input.metrics[b as usize]);
-            mb.area().total_cmp(&ma.area()).then(a.cmp(&b))
-        });
         let mut represented = vec![u32::MAX; n];
-        let mut kept: Vec<(u32, u32)> = Vec::new();
-        // Speculatively in parallel, chunk by chunk: the covering flood of every facet of the chunk
-        // not represented when the chunk starts, with the facets of its C whose rectangles match
-        // (a property of the two metrics alone); then, in order, exactly the sequential rule. A
-        // facet represented by an earlier one of its own chunk wastes its flood, which is rare as
-        // the area order scatters consecutive facets over the surface.
-        const CHUNK: usize = 512;
-        let pool = std::sync::Mutex::new(Vec::new());
-        for chunk in order.chunks(CHUNK) {
-            let floods: Vec<(u32, u32, Vec<u32>)> = chunk
-                .par_chunks(64)
-                .flat_map_iter(|part| {
-                    let taken = pool.lock().expect("scratch pool").pop();
-                    let (mut scratch, mut cov) =
-                        taken.unwrap_or_else(|| (FloodScratch::new(n, nv), Vec::new()));
-                    let out: Vec<(u32, u32, Vec<u32>)> = part
-                        .iter()
-                        .filter(|&&f| represented[f as usize] == u32::MAX)
-                        .map(|&f| {
-                            let mine = &input.metrics[f as usize];
-                            covering_set(input, f, &mut scratch, &mut cov);
-                            let matches = cov
-                                .iter()
-                                .copied()
-                                .filter(|&h| {
-                                    h != f
-                                        && represented[h as usize] == u32::MAX
-                                        && rectangles_match(
-                                            mine,
-                                            &input.metrics[h as usize],
-                                            tol,
-                                            cos_normal,
-                                        )
-                                })
-                                .collect();
-                            (f, cov.len() as u32, matches)
-                        })
-                        .collect();
-                    pool.lock().expect("scratch pool").push((scratch, cov));
-                    out
-                })
-                .collect();
-            for (f, size, matches) in floods {
-                if represented[f as usize] != u32::MAX {
-                    continue;
-                }
-                let c = kept.len() as u32;
-                represented[f as usize] = c;
-                for h in matches {
-                    if represented[h as usize] == u32::MAX {
-                        represented[h as usize] = c;
-                    }
-                }
-                kept.push((f, size));
-            }
-        }
-        // Candidates in increasing generator-facet order, as `new` lists them.
-        let mut by_facet: Vec<u32> = (0..kept.len() as u32).collect();
-        by_facet.sort_by_key(|&c| kept[c as usize].0);
-        let mut index = vec![0u32; kept.len()];
-        for (i, &c) in by_facet.iter().enumerate() {
-            index[c as usize] = i as u32;
-        }
-        let list: Vec<Candidate> = by_facet
-            .iter()
-            .map(|&c| Candidate {
-                facet: kept[c as usize].0,
-                covering_size: kept[c as usize].1,
-            })
-            .collect();
-        let of_facet = represented.iter().map(|&c| index[c as usize]).collect();
-        let per_candidate: Vec<(Aabb, f64, T)> = list
-            .par_iter()
-            .map_init(
-                || (FloodScratch::new(n, nv), Vec::new(), Vec::new()),
-                |(scratch, cov, verts), cand| {
-                    covering_set(input, cand.facet, scratch, cov);
-                    vertex_cover(input, cand.facet, cov, scratch, verts);
-                    let (aabb, reach) =
-                        v2_bounds(input, &input.metrics[cand.facet as usize], verts);
-                    (
-                        aabb,
-                        reach,
-                        keep(cand.facet, cov, verts, &mut scratch.blocks),
-                    )
-                },
-            )
-            .collect();
-        let mut bounds = Vec::with_capacity(list.len());
-        let mut reach = Vec::with_capacity(list.len());
-        let mut kept = Vec::with_capacity(list.len());
-        for (aabb, r, t) in per_candidate {
-            bounds.push(aabb);
-            reach.push(r);
-            kept.push(t);
-        }
-        (
-            Candidates::assemble(list, of_facet, bounds, reach, Vec::new()),
-            kept,
-        )
+        let all: Vec<u32> = (0..n as u32).collect();
+        let kept = net_pass(input, &all, &mut represented, tol, cos_normal);
+        let floods = net_floods(input, &kept, keep);
+        let empty = Candidates {
+            list: Vec::new(),
+            of_facet: vec![u32::MAX; n],
+            bounds: Vec::new(),
+            reach: Vec::new(),
+            extent: vec![Aabb::empty(); n],
+            bvh: Bvh2::default(),
+        };
+        let (candidates, _, made) = empty.merged(
+            input,
+            &all,
+            &[],
+            |g| kept[represented[g as usize] as usize],
+            floods,
+        );
+        (candidates, made.into_iter().map(|(_, t)| t).collect())
     }
 
     /// The candidates with a BVH over their V₂ bounds.
@@ -613,7 +635,7 @@ impl Candidates {
             .into_par_iter()
             .map_init(
                 || (FloodScratch::new(n, nv), Vec::new(), Vec::new()),
-                |(scratch, cov, verts), g| flood_facet(input, g, scratch, cov, verts, keep),
+                |(scratch, cov, verts), g| flood_facet(input, g, true, scratch, cov, verts, keep),
             )
             .collect();
         let mut list = Vec::new();
@@ -657,32 +679,92 @@ impl Candidates {
     pub(crate) fn rebuilt<T: Send>(
         &self,
         input: &DecompositionInput<'_>,
+        selection: CandidateSelection,
         reflood: &[u32],
         keep: &KeepSets<'_, T>,
     ) -> (Self, Vec<u32>, Vec<(u32, T)>) {
         let n = input.geometry.len();
         let nv = input.positions.len();
+        match selection.resolve(input) {
+            CandidateSelection::Net {
+                metric_tolerance,
+                normal_tolerance_deg,
+            } => {
+                // The net rule again over the freed facets only, in the net's order; facets
+                // outside keep their candidates (their floods and metrics did not change).
+                const TAKEN: u32 = u32::MAX - 1;
+                let mut represented = vec![TAKEN; n];
+                for &f in reflood {
+                    represented[f as usize] = u32::MAX;
+                }
+                let cos_normal = normal_tolerance_deg.to_radians().cos();
+                let kept = net_pass(
+                    input,
+                    reflood,
+                    &mut represented,
+                    metric_tolerance,
+                    cos_normal,
+                );
+                let floods = net_floods(input, &kept, keep);
+                let reps: Vec<u32> = reflood
+                    .iter()
+                    .map(|&g| kept[represented[g as usize] as usize])
+                    .collect();
+                self.merged(input, reflood, &reps, |_| unreachable!(), floods)
+            }
+            _ => {
+                let floods: Vec<(u32, FacetFlood<T>)> = reflood
+                    .par_iter()
+                    .map_init(
+                        || (FloodScratch::new(n, nv), Vec::new(), Vec::new()),
+                        |(scratch, cov, verts), &g| {
+                            (g, flood_facet(input, g, true, scratch, cov, verts, keep))
+                        },
+                    )
+                    .collect();
+                let reps: Vec<u32> = floods.iter().map(|(_, f)| f.rep).collect();
+                self.merged(input, reflood, &reps, |_| unreachable!(), floods)
+            }
+        }
+    }
+
+    /// `self` with the facets `reflood` (sorted, whole candidates) taken by the floods `floods`
+    /// (in increasing facet order; those with a kept part are the new candidates) and the facet
+    /// `reps[i]` (or `rep_of(g)` where `reps` is empty) representing `reflood[i]`: the other
+    /// candidates are kept, all merged in generator-facet order. A facet of `reflood` takes the
+    /// extent of its representative's flood. Returns the candidates, the new index of each old
+    /// candidate (`u32::MAX`: rebuilt) and each new candidate's index with what `keep` kept.
+    fn merged<T>(
+        &self,
+        input: &DecompositionInput<'_>,
+        reflood: &[u32],
+        reps: &[u32],
+        rep_of: impl Fn(u32) -> u32,
+        floods: Vec<(u32, FacetFlood<T>)>,
+    ) -> (Self, Vec<u32>, Vec<(u32, T)>) {
+        let n = input.geometry.len();
         let mut again = vec![false; n];
         for &f in reflood {
             again[f as usize] = true;
         }
-        let floods: Vec<FacetFlood<T>> = reflood
-            .par_iter()
-            .map_init(
-                || (FloodScratch::new(n, nv), Vec::new(), Vec::new()),
-                |(scratch, cov, verts), &g| flood_facet(input, g, scratch, cov, verts, keep),
-            )
-            .collect();
-        // Kept candidates and new representatives, merged in generator-facet order.
-        let mut fresh: Vec<(u32, u32, Aabb, f64, T)> = Vec::new();
-        let mut reps = Vec::with_capacity(reflood.len());
         let mut extent = self.extent.clone();
-        for (&g, flood) in reflood.iter().zip(floods) {
-            reps.push(flood.rep);
-            extent[g as usize] = flood.extent;
+        let mut flood_extent = HashMap::with_capacity(floods.len());
+        let mut fresh: Vec<(u32, u32, Aabb, f64, T)> = Vec::new();
+        for (g, flood) in floods {
+            flood_extent.insert(g, flood.extent);
             if let Some(t) = flood.kept {
                 fresh.push((g, flood.size, flood.bounds, flood.reach, t));
             }
+        }
+        let rep = |i: usize, g: u32| if reps.is_empty() { rep_of(g) } else { reps[i] };
+        for (i, &g) in reflood.iter().enumerate() {
+            // All-facet floods give every re-flooded facet its own extent; a net's represented
+            // facet has its candidate's.
+            extent[g as usize] = flood_extent
+                .get(&g)
+                .or_else(|| flood_extent.get(&rep(i, g)))
+                .copied()
+                .expect("a flood of the facet or of its representative");
         }
         let capacity = self.len() + fresh.len();
         let mut list = Vec::with_capacity(capacity);
@@ -721,9 +803,13 @@ impl Candidates {
             }
             index_of_facet[list[at as usize].facet as usize] = at;
         }
-        let mut of_facet: Vec<u32> = self.of_facet.iter().map(|&c| remap[c as usize]).collect();
-        for (&g, rep) in reflood.iter().zip(reps) {
-            of_facet[g as usize] = index_of_facet[rep as usize];
+        let mut of_facet: Vec<u32> = self
+            .of_facet
+            .iter()
+            .map(|&c| remap.get(c as usize).copied().unwrap_or(u32::MAX))
+            .collect();
+        for (i, &g) in reflood.iter().enumerate() {
+            of_facet[g as usize] = index_of_facet[rep(i, g) as usize];
         }
         (
             Candidates::assemble(list, of_facet, bounds, reaches, extent),

@@ -517,8 +517,6 @@ pub struct EditOutcome {
     /// The facets whose coverage and the vertices whose conformity the removals and re-additions
     /// changed.
     pub change: Change,
-    /// The edit fell back to a warm rebuild (candidate ε-net): every candidate was rebuilt.
-    pub warm: bool,
 }
 
 /// The greedy optimisation state: generators, coverage, vertex coverage, energies and the queue.
@@ -672,33 +670,12 @@ impl Greedy {
     /// them. Candidate indices are renumbered (the returned [`EditOutcome::remap`]); the log keeps
     /// the indices of its time. Convergence is cleared.
     ///
-    /// A [`CandidateSelection::Net`] depends on the whole surface's order of rectangle areas: with
-    /// it the candidates are rebuilt warm instead ([`Greedy::warm`] from the current generators).
+    /// With a [`CandidateSelection::Net`] the freed facets (those of the rebuilt candidates) go
+    /// through the net rule again among themselves, in the net's order, while every other facet
+    /// keeps its candidate: the result is an ε-net of the edited surface (every facet represented
+    /// by a candidate whose C holds it and whose rectangle matches its own), not necessarily the
+    /// one a fresh start would pick, which depends on the whole surface's order of rectangle areas.
     pub fn edit(&mut self, input: &DecompositionInput<'_>, edit: &SurfaceEdit) -> EditOutcome {
-        if self.params.candidates != CandidateSelection::All {
-            let facets = self.generator_facets();
-            let removed = self.generators();
-            let old = self.candidates.len();
-            let counters = (self.recosted, self.bounded, self.applications);
-            let (log, counts) = (std::mem::take(&mut self.log), self.counts);
-            *self = Greedy::warm(input, self.params, &facets);
-            (self.log, self.counts) = (log, counts);
-            self.recosted += counters.0;
-            self.bounded += counters.1;
-            return EditOutcome {
-                reflooded: input.geometry.len(),
-                rebuilt: self.candidates.len(),
-                removed,
-                readded: self.generators(),
-                warm: true,
-                remap: vec![u32::MAX; old],
-                change: Change {
-                    facets: (0..input.geometry.len() as u32).collect(),
-                    vertices: (0..input.positions.len() as u32).collect(),
-                    ..Change::default()
-                },
-            };
-        }
         let reflood = reflood_set(&self.candidates, input, edit);
         // The placed generators of rebuilt candidates leave first, on their old sets.
         let rebuilt = self.candidates_of(&reflood);
@@ -718,11 +695,14 @@ impl Greedy {
             self.settle(&mut change);
         }
         let order = &self.order;
-        let (candidates, remap, made) =
-            self.candidates
-                .rebuilt(input, &reflood, &|g, facets, vertices, builder| {
-                    CandidateSets::from_lists(input, order, u32::MAX, g, facets, vertices, builder)
-                });
+        let (candidates, remap, made) = self.candidates.rebuilt(
+            input,
+            self.params.candidates,
+            &reflood,
+            &|g, facets, vertices, builder| {
+                CandidateSets::from_lists(input, order, u32::MAX, g, facets, vertices, builder)
+            },
+        );
         // The candidates built anew have no queue entries yet.
         let fresh: Vec<u32> = made.iter().map(|&(at, _)| at).collect();
         self.renumber(candidates, &remap, made);
@@ -783,7 +763,6 @@ impl Greedy {
             readded,
             remap,
             change,
-            warm: false,
         }
     }
 

@@ -54,9 +54,6 @@ pub struct DecompositionState {
     pub seconds: f64,
     /// Operators applied since the World was initialised, over every rebuild of the greedy.
     pub applied: usize,
-    /// Edits taken by a warm rebuild from the previous generators (with a candidate ε-net,
-    /// [`Greedy::edit`] falls back to one).
-    pub warm_starts: usize,
     /// Edits applied to the greedy state incrementally ([`Greedy::edit`]).
     pub edits: usize,
     /// Metric changes read but not yet taken, because the requested stages stopped before the
@@ -163,7 +160,6 @@ pub fn decomposition_system(
         } = &mut *state;
         let greedy = greedy.as_mut().expect("checked");
         let outcome = pool.install(|| greedy.edit(&input, &edit));
-        let warm = outcome.warm;
         // Mirror what the removals and re-additions changed, despawn the removed generators'
         // entities, renumber the others' candidates and spawn the re-added ones.
         for &f in &outcome.change.facets {
@@ -199,8 +195,7 @@ pub fn decomposition_system(
         conformity_changed.write(ConformityChanged {
             vertices: outcome.change.vertices,
         });
-        state.edits += !warm as usize;
-        state.warm_starts += warm as usize;
+        state.edits += 1;
         sink.send(EngineEvent::PhaseStarted {
             phase: Phase::Decomposition,
             total: 0,

@@ -21,7 +21,8 @@
 //! | [`Session::move_vertices`] | [`MeshEdited`] | the metric of the dirty set D_M only (exactly equal to a whole recomputation); in the greedy ([`rectmesh::decomposition::Greedy::edit`]) only the candidates whose construction flood can have changed, their placed generators removed and re-added, and only the operators near them re-costed; meshing whole |
 //!
 //! Not incremental yet: re-flooding only the affected partition regions (`notes/algorithm.md`
-//! §7), and the greedy's edit with a candidate ε-net (it rebuilds warm).
+//! §7). With a candidate ε-net the greedy's edit re-runs the net rule over the freed facets only,
+//! which gives a valid net, not always the one a fresh start would pick.
 
 pub mod decomposition;
 pub mod events;
