@@ -217,7 +217,7 @@ fn main() {
         if !greedy.converged() {
             println!("  (decomposition stopped by BUDGET before convergence)");
         }
-        bench_meshing(&path, mesh, &geometry, &dinput, &greedy.generators());
+        bench_meshing(&path, mesh, &geometry, &dinput, &greedy.generator_facets());
     }
 }
 
@@ -240,8 +240,8 @@ fn metric_digest(metrics: &[FacetMetric]) -> u64 {
 }
 
 /// Times the meshing stage (issue 4's part of the whole job): partition, extraction, tolerance
-/// refinement, collapse, the
-/// quality figures and the write of the polygon mesh.
+/// refinement, collapse, the quality figures and the write of the polygon mesh, from the
+/// generator facets `generators`.
 fn bench_meshing(
     path: &std::path::Path,
     mesh: &rectmesh::TriMesh,
