@@ -228,10 +228,11 @@ pub enum CandidateSelection {
     #[default]
     All,
     /// [`CandidateSelection::All`] unless the covering floods would be too much work, then the
-    /// ε-net of [`CandidateSelection::AUTO_NET`] tolerances: resolved by
+    /// ε-net with [`CandidateSelection::AUTO_NET_METRIC_TOLERANCE`]: resolved by
     /// [`CandidateSelection::resolve`] when the candidates are built.
     Auto,
-    /// A metric ε-net (`notes/algorithm.md` §3.3), near-lossless and opt-in: facets are taken in
+    /// A metric ε-net (`notes/algorithm.md` §3.3), near-lossless (what [`CandidateSelection::Auto`]
+    /// takes on large meshes, or asked for explicitly): facets are taken in
     /// decreasing rectangle area (then increasing id); a facet that is not yet represented becomes
     /// a candidate k and represents every unrepresented facet h of C(k) whose rectangle matches
     /// k's: each corner Γ ± u ± v of either lies within `metric_tolerance` (L∞, in the other's
@@ -587,13 +588,8 @@ impl Candidates {
             extent: vec![Aabb::empty(); n],
             bvh: Bvh2::default(),
         };
-        let (candidates, _, made) = empty.merged(
-            input,
-            &all,
-            &[],
-            |g| kept[represented[g as usize] as usize],
-            floods,
-        );
+        let reps: Vec<u32> = represented.iter().map(|&k| kept[k as usize]).collect();
+        let (candidates, _, made) = empty.merged(input, &all, &reps, floods);
         (candidates, made.into_iter().map(|(_, t)| t).collect())
     }
 
@@ -710,7 +706,7 @@ impl Candidates {
                     .iter()
                     .map(|&g| kept[represented[g as usize] as usize])
                     .collect();
-                self.merged(input, reflood, &reps, |_| unreachable!(), floods)
+                self.merged(input, reflood, &reps, floods)
             }
             _ => {
                 let floods: Vec<(u32, FacetFlood<T>)> = reflood
@@ -723,15 +719,15 @@ impl Candidates {
                     )
                     .collect();
                 let reps: Vec<u32> = floods.iter().map(|(_, f)| f.rep).collect();
-                self.merged(input, reflood, &reps, |_| unreachable!(), floods)
+                self.merged(input, reflood, &reps, floods)
             }
         }
     }
 
     /// `self` with the facets `reflood` (sorted, whole candidates) taken by the floods `floods`
     /// (in increasing facet order; those with a kept part are the new candidates) and the facet
-    /// `reps[i]` (or `rep_of(g)` where `reps` is empty) representing `reflood[i]`: the other
-    /// candidates are kept, all merged in generator-facet order. A facet of `reflood` takes the
+    /// `reps[i]` representing `reflood[i]`: the other candidates are kept, all merged in
+    /// generator-facet order. A facet of `reflood` takes the
     /// extent of its representative's flood. Returns the candidates, the new index of each old
     /// candidate (`u32::MAX`: rebuilt) and each new candidate's index with what `keep` kept.
     fn merged<T>(
@@ -739,7 +735,6 @@ impl Candidates {
         input: &DecompositionInput<'_>,
         reflood: &[u32],
         reps: &[u32],
-        rep_of: impl Fn(u32) -> u32,
         floods: Vec<(u32, FacetFlood<T>)>,
     ) -> (Self, Vec<u32>, Vec<(u32, T)>) {
         let n = input.geometry.len();
@@ -756,13 +751,12 @@ impl Candidates {
                 fresh.push((g, flood.size, flood.bounds, flood.reach, t));
             }
         }
-        let rep = |i: usize, g: u32| if reps.is_empty() { rep_of(g) } else { reps[i] };
         for (i, &g) in reflood.iter().enumerate() {
             // All-facet floods give every re-flooded facet its own extent; a net's represented
             // facet has its candidate's.
             extent[g as usize] = flood_extent
                 .get(&g)
-                .or_else(|| flood_extent.get(&rep(i, g)))
+                .or_else(|| flood_extent.get(&reps[i]))
                 .copied()
                 .expect("a flood of the facet or of its representative");
         }
@@ -809,7 +803,7 @@ impl Candidates {
             .map(|&c| remap.get(c as usize).copied().unwrap_or(u32::MAX))
             .collect();
         for (i, &g) in reflood.iter().enumerate() {
-            of_facet[g as usize] = index_of_facet[rep(i, g) as usize];
+            of_facet[g as usize] = index_of_facet[reps[i] as usize];
         }
         (
             Candidates::assemble(list, of_facet, bounds, reaches, extent),
