@@ -233,14 +233,18 @@ fn fandisk_polygons_do_not_span_creases() {
 }
 
 /// Every shared mesh but amo gives a valid polygon mesh, and, where the decomposition converged,
-/// at least 95% of its area within ε. The meshes of more than 25K facets (elephant, sphere) stop
+/// at least 95% of its area within ε. fandisk is left to `fandisk_polygons_do_not_span_creases`,
+/// which runs the same job and checks all of this and more. The meshes of more than 25K facets (elephant, sphere) stop
 /// the decomposition after 300 operators, which leaves much of their surface to the orphan passes of
 /// the partition: a harder case for the validity of the meshing, not an easier one. amo (180K
 /// facets) needs minutes for its metric alone in a debug build; `rectmesh-bench` runs it.
 #[test]
 fn every_shared_mesh_gives_a_valid_polygon_mesh() {
     for path in common::all_mesh_paths() {
-        if path.file_name().is_some_and(|n| n == "amo.off") {
+        if path
+            .file_name()
+            .is_some_and(|n| n == "amo.off" || n == "fandisk.off")
+        {
             continue;
         }
         let mesh = rectmesh::io::load(&path).unwrap().mesh;
