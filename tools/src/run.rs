@@ -382,9 +382,14 @@ fn summary(report: &Report) -> String {
     let m = &report.metric;
     let decomposition = report.decomposition.as_ref().map_or(String::new(), |d| {
         format!(
-            "\ndecomposition in {:.2} s: {} generators, E_v = {}, E_f = {:.3}, {} orphan and {} overlap facets; operators: {} add, {} delete, {} relocate",
+            "\ndecomposition in {:.2} s: {} generators of {} candidates ({}), E_v = {}, E_f = {:.3}, {} orphan and {} overlap facets; operators: {} add, {} delete, {} relocate",
             report.timings_s.decomposition.unwrap_or(0.0),
             d.generators,
+            d.candidates,
+            match report.params.candidate_net {
+                Some(tau) => format!("an ε-net of tolerance {tau}"),
+                None => "all facets, identical ones merged".to_string(),
+            },
             d.coverage_energy,
             d.conformity_energy,
             d.orphan_facets,

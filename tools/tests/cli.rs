@@ -383,6 +383,10 @@ fn remesh_writes_the_polygon_mesh_and_inspect_reproduces_its_figures() {
     assert!(o.status.success(), "{}", stderr(&o));
     let summary = String::from_utf8_lossy(&o.stdout);
     assert!(summary.contains("polygons"), "{summary}");
+    assert!(
+        summary.contains("candidates (all facets, identical ones merged)"),
+        "the summary says how the candidates were chosen: {summary}"
+    );
     let report = read_json(&d.join("r.json"));
     let out = &report["output"];
     for key in [
