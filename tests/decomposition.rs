@@ -504,17 +504,7 @@ fn candidate_net_decimates_and_keeps_the_invariants() {
         all.len()
     );
     assert!(kept.list.windows(2).all(|w| w[0].facet < w[1].facet));
-    let mut scratch = FloodScratch::new(input.geometry.len(), input.positions.len());
-    let mut cov = Vec::new();
-    for (f, &c) in kept.of_facet.iter().enumerate() {
-        let g = kept.list[c as usize].facet;
-        covering_set(&input, g, &mut scratch, &mut cov);
-        assert!(
-            cov.contains(&(f as u32)),
-            "facet {f} outside C of its candidate {g}"
-        );
-        assert_eq!(kept.list[c as usize].covering_size as usize, cov.len());
-    }
+    assert_valid_candidates(&kept, &input, "net");
     let with_net = DecompositionParams {
         candidates: net,
         ..params(0.5)
@@ -683,6 +673,11 @@ fn assert_valid_candidates(
     input: &rectmesh::decomposition::DecompositionInput<'_>,
     what: &str,
 ) {
+    // One flood per candidate: its size, and that it holds every facet it represents.
+    let mut represented = vec![Vec::new(); c.len()];
+    for (f, &k) in c.of_facet.iter().enumerate() {
+        represented[k as usize].push(f as u32);
+    }
     let mut scratch = FloodScratch::new(input.geometry.len(), input.positions.len());
     let mut cov = Vec::new();
     for (i, cand) in c.list.iter().enumerate() {
@@ -696,6 +691,12 @@ fn assert_valid_candidates(
             cov.len(),
             "{what}: |C| of candidate {i}"
         );
+        for f in &represented[i] {
+            assert!(
+                cov.contains(f),
+                "{what}: facet {f} outside C of its candidate"
+            );
+        }
     }
     let fresh_bounds = Candidates::new(input);
     for (i, cand) in c.list.iter().enumerate() {
@@ -712,13 +713,6 @@ fn assert_valid_candidates(
                 "{what}: reach of candidate {i}"
             );
         }
-    }
-    for (f, &k) in c.of_facet.iter().enumerate() {
-        covering_set(input, c.list[k as usize].facet, &mut scratch, &mut cov);
-        assert!(
-            cov.contains(&(f as u32)),
-            "{what}: facet {f} outside C of its candidate"
-        );
     }
 }
 
