@@ -737,3 +737,34 @@ fn results_are_bit_identical_and_independent_of_theta_period() {
     let c = largest_rect_at(&segs, q, 0.4).unwrap();
     assert_eq!(bits(&a), bits(&c));
 }
+
+/// A boundary vertex exactly on an axis through q (here a tooth tip straight above and below q at
+/// θ = 0) bounds the extent like a crossing: the direction is not lost as unbounded.
+#[test]
+fn a_vertex_on_an_axis_through_q_bounds_the_extent() {
+    let (length, width) = (10.0, 1.0);
+    let centre = DVec2::new(3.0, -2.0);
+    let strip = ruled_strip(length, width, 0.02 * width, 50, 0.0, centre);
+    let segs = segments_of(&[strip]);
+    // Tooth tips are at x = −5 + 0.2k + 0.1 from the centre: k = 31 gives 1.3.
+    let q = centre + DVec2::new(1.3, 0.2 * width);
+    assert!(
+        segs.iter().any(|s| s.a.x - q.x == 0.0),
+        "a vertex lies above q"
+    );
+    for theta in [0.0, FRAC_PI_2] {
+        let r = largest_rect_at(&segs, q, theta).expect("q is enclosed at θ = 0");
+        assert_valid(&r, &segs, q, 1e-12);
+        assert!(
+            (r.area() - length * width).abs() < 1e-9,
+            "area {}",
+            r.area()
+        );
+    }
+    let r = largest_rect(&segs, q, &RectSearch::default()).unwrap();
+    assert!(
+        (r.area() - length * width).abs() < 1e-9,
+        "area {}",
+        r.area()
+    );
+}

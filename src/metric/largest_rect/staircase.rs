@@ -9,7 +9,8 @@
 //! # Reduction to four quadrant envelopes
 //! 1. A segment crossing the vertical axis strictly (points on both sides of `x = 0`) at height
 //!    `c > 0` forces `y1 ≤ c`, because its points just beside `(0, c)` would otherwise lie inside;
-//!    likewise below and on the horizontal axis. This gives the extents `Y_bot < 0 < Y_top`,
+//!    likewise below and on the horizontal axis. A segment that only touches the axis (an end on
+//!    it) bounds the extent at that end in the same way, conservatively. This gives the extents `Y_bot < 0 < Y_top`,
 //!    `X_left < 0 < X_right`; if one is missing q is not enclosed in that direction (unbounded).
 //! 2. Every segment is split where it crosses an axis. A piece then lies (weakly) on one side of
 //!    each axis, so it belongs to one quadrant (up/down × left/right); pieces on an axis are put in
@@ -180,18 +181,10 @@ pub(crate) fn best_at(
         let ty = crosses(a.y, b.y).then(|| a.y / (a.y - b.y));
         let through_q = match tx {
             Some(t) => !extend(a.y + d.y * t, a.y + d.y * t, &mut y_top, &mut y_bot),
-            None => {
-                a.x == 0.0
-                    && b.x == 0.0
-                    && !extend(a.y.min(b.y), a.y.max(b.y), &mut y_top, &mut y_bot)
-            }
+            None => !touch(a.x, b.x, a.y, b.y, &mut y_top, &mut y_bot),
         } || match ty {
             Some(t) => !extend(a.x + d.x * t, a.x + d.x * t, &mut x_right, &mut x_left),
-            None => {
-                a.y == 0.0
-                    && b.y == 0.0
-                    && !extend(a.x.min(b.x), a.x.max(b.x), &mut x_right, &mut x_left)
-            }
+            None => !touch(a.y, b.y, a.x, b.x, &mut x_right, &mut x_left),
         };
         if through_q {
             return None; // no rectangle of positive area has q on both sides of the segment
@@ -312,6 +305,22 @@ fn extend(v_min: f64, v_max: f64, pos: &mut f64, neg: &mut f64) -> bool {
         return false;
     }
     true
+}
+
+/// Tightens the extents along one axis with a segment that does not cross it strictly but may
+/// touch it: `u0`, `u1` are its end coordinates across the axis and `v0`, `v1` along it. An end on
+/// the axis (`u = 0`) is a point of the segment that the open rectangle must not contain, so it
+/// bounds the extent on its side like a crossing (conservative: only rectangles with q on a side
+/// that the segment does not enter are lost); a segment lying on the axis bounds it at its end
+/// nearest to q. (Missing the touching ends would leave q unenclosed in directions where a
+/// boundary vertex lies exactly on an axis through q.) Returns `false` when the segment contains q.
+fn touch(u0: f64, u1: f64, v0: f64, v1: f64, pos: &mut f64, neg: &mut f64) -> bool {
+    match (u0 == 0.0, u1 == 0.0) {
+        (true, true) => extend(v0.min(v1), v0.max(v1), pos, neg),
+        (true, false) => extend(v0, v0, pos, neg),
+        (false, true) => extend(v1, v1, pos, neg),
+        (false, false) => true,
+    }
 }
 
 /// The pieces of the four quadrants, with the extent box they are filed against.
