@@ -285,6 +285,58 @@ impl RankBitmap {
     }
 }
 
+/// Small counts per rank (the coverage v(f) of facets) stored as bit planes over the ranks, so
+/// that the sum of the counts over a block's mask is `Σ_k 2ᵏ·|mask ∩ plane_k|`: a few popcounts per
+/// block of a [`BlockSet`] instead of a lookup per element. Planes are added as counts grow.
+#[derive(Clone, Debug, Default)]
+pub struct CountPlanes {
+    blocks: usize,
+    /// `planes[k][b]`: the ranks of block `b` whose count has bit k set.
+    planes: Vec<Vec<u64>>,
+}
+
+impl CountPlanes {
+    /// All counts 0 over ranks `0..len`.
+    pub fn new(len: usize) -> Self {
+        CountPlanes {
+            blocks: len.div_ceil(64),
+            planes: Vec::new(),
+        }
+    }
+
+    /// Changes the count of rank `r` from `old` to `new`.
+    pub fn set(&mut self, r: u32, old: u32, new: u32) {
+        let needed = (u32::BITS - new.leading_zeros()) as usize;
+        while self.planes.len() < needed {
+            self.planes.push(vec![0; self.blocks]);
+        }
+        let (b, bit) = ((r >> 6) as usize, 1u64 << (r & 63));
+        let mut flips = old ^ new;
+        while flips != 0 {
+            let k = flips.trailing_zeros() as usize;
+            self.planes[k][b] ^= bit;
+            flips &= flips - 1;
+        }
+    }
+
+    /// The sum of the counts of the ranks of block `b` in `mask`.
+    #[inline]
+    pub fn sum(&self, b: u32, mask: u64) -> u64 {
+        self.planes
+            .iter()
+            .enumerate()
+            .map(|(k, plane)| u64::from((plane[b as usize] & mask).count_ones()) << k)
+            .sum()
+    }
+
+    /// The sum of the counts over `set`, and its size.
+    pub fn sum_over(&self, set: &BlockSet) -> (u64, u64) {
+        set.blocks().fold((0, 0), |(sum, len), (b, mask)| {
+            (sum + self.sum(b, mask), len + u64::from(mask.count_ones()))
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -341,5 +393,37 @@ mod tests {
         assert!(!set.meets(&bitmap));
         // The builder is reusable.
         assert_eq!(builder.build(&order, &ids[..1]).len(), 1);
+    }
+
+    #[test]
+    fn count_planes_sum_the_counts_of_a_mask() {
+        let mut planes = CountPlanes::new(200);
+        let mut counts = vec![0u32; 200];
+        let mut state = 7u64;
+        for _ in 0..2000 {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            let r = (state >> 33) as usize % 200;
+            let new = if (state >> 20) & 1 == 1 || counts[r] == 0 {
+                counts[r] + 1
+            } else {
+                counts[r] - 1
+            };
+            planes.set(r as u32, counts[r], new);
+            counts[r] = new;
+        }
+        assert!(counts.iter().any(|&c| c >= 4), "several planes in use");
+        for b in 0..4u32 {
+            for mask in [u64::MAX, 0x5555_5555_5555_5555, 1 << 17, 0] {
+                let expected: u64 = (0..64)
+                    .filter(|&i| mask >> i & 1 == 1)
+                    .map(|i| (b as usize) * 64 + i)
+                    .filter(|&r| r < 200)
+                    .map(|r| u64::from(counts[r]))
+                    .sum();
+                assert_eq!(planes.sum(b, mask), expected, "block {b} mask {mask:x}");
+            }
+        }
     }
 }

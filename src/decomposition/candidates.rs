@@ -70,8 +70,10 @@ pub struct FloodScratch {
     pub(crate) second: EpochSet,
     pub(crate) vertices: EpochSet,
     pub(crate) second_vertices: EpochSet,
-    /// The covering set and vertices of a generator being removed, kept across floods.
-    pub(crate) removed_facets: EpochSet,
+    /// The covering set (facet ranks) of a generator being removed and of a candidate replacing
+    /// it; the vertices of the removed one.
+    pub(crate) removed_facet_ranks: crate::decomposition::blockset::RankBitmap,
+    pub(crate) added_facet_ranks: crate::decomposition::blockset::RankBitmap,
     pub(crate) removed_vertices: EpochSet,
     /// Per-vertex values attached to `removed_vertices` (grown on first use).
     pub(crate) delta: Vec<f64>,
@@ -95,7 +97,8 @@ impl FloodScratch {
             second: EpochSet::new(facets),
             vertices: EpochSet::new(vertices),
             second_vertices: EpochSet::new(vertices),
-            removed_facets: EpochSet::new(facets),
+            removed_facet_ranks: crate::decomposition::blockset::RankBitmap::new(facets),
+            added_facet_ranks: crate::decomposition::blockset::RankBitmap::new(facets),
             removed_vertices: EpochSet::new(vertices),
             delta: Vec::new(),
             blocks: Default::default(),

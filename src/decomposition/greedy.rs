@@ -23,7 +23,7 @@
 //! same way; its exact deletion cost, its relocation bounds and the deletion side of its exact
 //! relocation evaluations read them.
 
-use super::blockset::{Bits, BlockBuilder, BlockSet, MeshOrder, RankBitmap};
+use super::blockset::{Bits, BlockBuilder, BlockSet, CountPlanes, MeshOrder, RankBitmap};
 use super::candidates::{
     CandidateSelection, Candidates, DecompositionInput, FloodScratch, covering_set, vertex_cover,
 };
@@ -541,7 +541,10 @@ pub struct Greedy {
     block_stamp: Vec<u64>,
     /// Applications so far.
     applications: u64,
+    /// v(f) per facet id ...
     coverage: Vec<u32>,
+    /// ... and the same counts as bit planes over facet ranks, for the coverage sums over C.
+    coverage_planes: CountPlanes,
     /// N_w, P(w), the zone count and E_f(w) of every vertex, packed so that an evaluation reads
     /// one record per vertex.
     vertex_state: Vec<VertexState>,
@@ -904,6 +907,7 @@ impl Greedy {
             applications: 0,
             order,
             coverage: vec![0; nf],
+            coverage_planes: CountPlanes::new(nf),
             vertex_state: vec![VertexState::default(); nv],
             vertex_energy: vec![0.0; nv],
             coverage_energy: nf as u64,
@@ -1043,42 +1047,41 @@ impl Greedy {
         }
     }
 
-    /// ΔE_v of adding the candidate with sets `a`: Σ_{f ∈ C} (2v(f) − 1).
+    /// ΔE_v of adding the candidate with sets `a`: Σ_{f ∈ C} (2v(f) − 1) = 2·Σ_C v − |C|.
     fn addition_coverage(&self, a: &CandidateSets) -> i64 {
-        a.facet_ids(&self.order)
-            .map(|f| 2 * self.coverage[f as usize] as i64 - 1)
-            .sum()
+        let (sum, len) = self.coverage_planes.sum_over(&a.facets);
+        2 * sum as i64 - len as i64
     }
 
-    /// ΔE_v of deleting the placed generator with sets `r`: Σ_{f ∈ C} (3 − 2v(f)).
+    /// ΔE_v of deleting the placed generator with sets `r`: Σ_{f ∈ C} (3 − 2v(f)) = 3|C| − 2·Σ_C v.
     fn deletion_coverage(&self, r: &CandidateSets) -> i64 {
-        r.facet_ids(&self.order)
-            .map(|f| 3 - 2 * self.coverage[f as usize] as i64)
-            .sum()
+        let (sum, len) = self.coverage_planes.sum_over(&r.facets);
+        3 * len as i64 - 2 * sum as i64
     }
 
     /// ΔE_v of replacing the generator with sets `r` by the candidate with sets `a`: +(2v − 1) on
-    /// C(a) \ C(r), +(3 − 2v) on C(r) \ C(a). C(r) must be marked in `scratch.removed_facets`.
+    /// C(a) \ C(r), +(3 − 2v) on C(r) \ C(a). The ranks of C(r) must be in
+    /// `scratch.removed_facet_ranks`.
     fn replacement_coverage(
         &self,
         r: &CandidateSets,
         a: &CandidateSets,
         scratch: &mut FloodScratch,
     ) -> i64 {
-        let mut coverage = 0;
-        scratch.second.clear();
-        for f in a.facet_ids(&self.order) {
-            scratch.second.insert(f);
-            if !scratch.removed_facets.contains(f) {
-                coverage += 2 * self.coverage[f as usize] as i64 - 1;
-            }
-        }
-        for f in r.facet_ids(&self.order) {
-            if !scratch.second.contains(f) {
-                coverage += 3 - 2 * self.coverage[f as usize] as i64;
-            }
-        }
-        coverage
+        let planes = &self.coverage_planes;
+        let only = |set: &CandidateSets, other: &RankBitmap| {
+            set.facets
+                .blocks()
+                .fold((0i64, 0i64), |(sum, len), (b, mask)| {
+                    let m = mask & !other.word(b);
+                    (sum + planes.sum(b, m) as i64, len + m.count_ones() as i64)
+                })
+        };
+        scratch.added_facet_ranks.clear();
+        scratch.added_facet_ranks.insert_set(&a.facets);
+        let (added_sum, added_len) = only(a, &scratch.removed_facet_ranks);
+        let (removed_sum, removed_len) = only(r, &scratch.added_facet_ranks);
+        2 * added_sum - added_len + 3 * removed_len - 2 * removed_sum
     }
 
     /// E_f(w) after removing `removed` and adding the candidate whose view of w is `view` (None
@@ -1151,10 +1154,8 @@ impl Greedy {
             (None, Some(a)) => self.addition_coverage(a),
             (Some(r), None) => self.deletion_coverage(r),
             (Some(r), Some(a)) => {
-                scratch.removed_facets.clear();
-                for f in r.facet_ids(&self.order) {
-                    scratch.removed_facets.insert(f);
-                }
+                scratch.removed_facet_ranks.clear();
+                scratch.removed_facet_ranks.insert_set(&r.facets);
                 self.replacement_coverage(r, a, scratch)
             }
             (None, None) => 0,
@@ -1362,10 +1363,8 @@ impl Greedy {
     ) -> (Cost, Vec<f64>) {
         let rem = self.sets[g as usize].clone().expect("placed");
         // ΔE(delete g), in the order `evaluate` sums it, recording each vertex's change.
-        scratch.removed_facets.clear();
-        for f in rem.facet_ids(&self.order) {
-            scratch.removed_facets.insert(f);
-        }
+        scratch.removed_facet_ranks.clear();
+        scratch.removed_facet_ranks.insert_set(&rem.facets);
         let coverage = self.deletion_coverage(&rem);
         scratch.removed_vertices.clear();
         scratch.delta.resize(input.positions.len(), 0.0);
@@ -1549,10 +1548,12 @@ impl Greedy {
         if let Some(a) = added {
             let g = self.candidates.list[a as usize].facet;
             let sets = self.cache.get(input, &self.order, a, g, scratch).into_arc();
-            for f in sets.facet_ids(&self.order) {
+            for r in sets.facets.ranks() {
+                let f = self.order.facets.element(r);
                 let v = &mut self.coverage[f as usize];
                 self.coverage_energy = self.coverage_energy + 2 * *v as u64 - 1;
                 *v += 1;
+                self.coverage_planes.set(r, *v - 1, *v);
             }
             for (w, view) in sets.views(input, &self.order) {
                 let state = &mut self.vertex_state[w as usize];
@@ -1581,10 +1582,12 @@ impl Greedy {
         let sets = self.sets[r as usize].take().expect("placed");
         self.placed[r as usize] = false;
         self.placed_count -= 1;
-        for f in sets.facet_ids(&self.order) {
+        for r in sets.facets.ranks() {
+            let f = self.order.facets.element(r);
             let v = &mut self.coverage[f as usize];
             self.coverage_energy = self.coverage_energy + 3 - 2 * *v as u64;
             *v -= 1;
+            self.coverage_planes.set(r, *v + 1, *v);
         }
         for w in sets.vertex_ids(&self.order) {
             let state = &mut self.vertex_state[w as usize];
