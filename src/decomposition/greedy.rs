@@ -1548,12 +1548,12 @@ impl Greedy {
         if let Some(a) = added {
             let g = self.candidates.list[a as usize].facet;
             let sets = self.cache.get(input, &self.order, a, g, scratch).into_arc();
-            for r in sets.facets.ranks() {
-                let f = self.order.facets.element(r);
+            for rank in sets.facets.ranks() {
+                let f = self.order.facets.element(rank);
                 let v = &mut self.coverage[f as usize];
                 self.coverage_energy = self.coverage_energy + 2 * *v as u64 - 1;
                 *v += 1;
-                self.coverage_planes.set(r, *v - 1, *v);
+                self.coverage_planes.set(rank, *v - 1, *v);
             }
             for (w, view) in sets.views(input, &self.order) {
                 let state = &mut self.vertex_state[w as usize];
@@ -1582,12 +1582,12 @@ impl Greedy {
         let sets = self.sets[r as usize].take().expect("placed");
         self.placed[r as usize] = false;
         self.placed_count -= 1;
-        for r in sets.facets.ranks() {
-            let f = self.order.facets.element(r);
+        for rank in sets.facets.ranks() {
+            let f = self.order.facets.element(rank);
             let v = &mut self.coverage[f as usize];
             self.coverage_energy = self.coverage_energy + 3 - 2 * *v as u64;
             *v -= 1;
-            self.coverage_planes.set(r, *v + 1, *v);
+            self.coverage_planes.set(rank, *v + 1, *v);
         }
         for w in sets.vertex_ids(&self.order) {
             let state = &mut self.vertex_state[w as usize];
