@@ -230,6 +230,42 @@ fn fandisk_polygons_do_not_span_creases() {
     assert_eq!(creases_inside_regions(&p, &m, 30.0), 0);
     let q = quality(&p, &m, 15.0);
     assert!(q.area_fraction_within_epsilon >= 0.95, "{q:?}");
+    slivers_are_absorbed_within_the_guard(&p, &m);
+}
+
+/// The sliver absorption (on by default) merged regions, keeps every facet within ε of its region's
+/// metric normal, and leaves fewer regions than the same partition without it.
+fn slivers_are_absorbed_within_the_guard(p: &Prepared, m: &Meshing) {
+    use rectmesh::meshing::partition::{PartitionParams, partition};
+    let input = p.input();
+    // The regions' generators (placed ones and orphan seeds), the same list for both partitions.
+    let generators: Vec<u32> = m.partition.region_generator.clone();
+    let with = partition(&input, &generators, &PartitionParams::default());
+    let without = partition(
+        &input,
+        &generators,
+        &PartitionParams {
+            sliver_ratio: 0.0,
+            ..PartitionParams::default()
+        },
+    );
+    assert!(with.repairs.absorbed > 0, "{:?}", with.repairs);
+    assert_eq!(without.repairs.absorbed, 0);
+    assert!(
+        with.region_count() < without.region_count(),
+        "{} regions with the absorption, {} without",
+        with.region_count(),
+        without.region_count()
+    );
+    for (f, &r) in with.region_of_facet.iter().enumerate() {
+        let normal = input.metrics[with.region_generator[r as usize] as usize].normal;
+        assert!(
+            p.geometry[f].normal.dot(normal) >= input.cos_epsilon,
+            "facet {f} strays beyond ε from region {r}'s metric normal"
+        );
+    }
+    let disks = disk_regions(&input, &with.region_of_facet, with.region_count());
+    assert!(disks.iter().all(|&d| d), "every region is a disk");
 }
 
 /// Every shared mesh but amo gives a valid polygon mesh, and, where the decomposition converged,

@@ -20,6 +20,11 @@
 //! still unassigned (the smallest first) seeds a new region with its own metric under the strict
 //! guard, until every facet is assigned.
 //!
+//! **Slivers.** A region at most a tenth of the area of a neighbour whose metric normal is within ε
+//! of all its facets is absorbed into it ([`PartitionParams::sliver_ratio`]): narrow leftovers
+//! between regions, which would otherwise become tiny polygons and T-junctions, join their larger
+//! neighbour without breaking the guard.
+//!
 //! **Repair** (§4.2). A region is a topological disk when it is edge-connected, its Euler
 //! characteristic χ = V − E + F is 1 and no vertex is a pinch (its fan meets the region in two or
 //! more wedges). A region that is not (an annulus around a cylinder, a cap holding an island, a
@@ -49,6 +54,12 @@ pub struct PartitionParams {
     /// polygons (bunny at ε = 15°: 1,109 instead of 1,571 polygons, but 89% instead of 97% of the
     /// area within ε).
     pub relaxed_pass: bool,
+    /// Slivers: a region whose area is at most this fraction of a neighbour's, and whose facets
+    /// are all within ε of that neighbour's metric normal, is absorbed into it (the one with the
+    /// longest shared border; see [`absorb_slivers`]). 0 disables; so does turning the crease guard
+    /// off (the flood is then the paper's plain one). Default 0.1, chosen on the
+    /// shared meshes at ε = 15° (decision 0012).
+    pub sliver_ratio: f64,
 }
 
 impl Default for PartitionParams {
@@ -56,6 +67,7 @@ impl Default for PartitionParams {
         PartitionParams {
             crease_guard: true,
             relaxed_pass: false,
+            sliver_ratio: 0.1,
         }
     }
 }
@@ -69,6 +81,8 @@ pub struct PartitionRepairs {
     pub orphan_regions: usize,
     /// Non-disk regions split in two.
     pub splits: usize,
+    /// Sliver regions absorbed into a larger neighbour.
+    pub absorbed: usize,
 }
 
 /// A partition of the facets into regions, each a topological disk.
@@ -161,8 +175,99 @@ pub fn partition(
         push_neighbors(input, params, Guard::Strict, &mut p, &mut heap, f, r);
         drain(input, params, Guard::Strict, &mut p, &mut heap);
     }
+    if params.sliver_ratio > 0.0 && params.crease_guard {
+        absorb_slivers(input, params.sliver_ratio, &mut p);
+    }
     repair_disks(input, &mut p);
     p
+}
+
+/// Absorbs sliver regions into neighbours. Regions are taken by increasing area (then id); region
+/// a joins the neighbour b with the longest shared border among those with
+/// `area(a) ≤ ratio · area(b)` whose strict guard admits every facet of a (n_h · n̄_b ≥ cos ε, n̄_b
+/// the metric normal of b's generator), so the partition's invariant — every facet of a region
+/// within ε of its generator's metric normal — still holds. A region no neighbour admits stays. The
+/// merged region keeps b's generator and seed and is a candidate again for larger neighbours.
+/// Region ids are then compacted in order; the disk repair that follows splits any union that is
+/// not a disk. O(Σ border) per absorbed region.
+fn absorb_slivers(input: &DecompositionInput<'_>, ratio: f64, p: &mut Partition) {
+    let nr = p.region_count();
+    let (offsets, ids) = p.facets_by_region();
+    let mut members: Vec<Vec<u32>> = (0..nr)
+        .map(|r| ids[offsets[r] as usize..offsets[r + 1] as usize].to_vec())
+        .collect();
+    let mut area: Vec<f64> = members
+        .iter()
+        .map(|m| m.iter().map(|&f| input.geometry[f as usize].area).sum())
+        .collect();
+    let mut order: Vec<u32> = (0..nr as u32).collect();
+    order.sort_by(|&a, &b| {
+        area[a as usize]
+            .total_cmp(&area[b as usize])
+            .then(a.cmp(&b))
+    });
+    let mut alive = vec![true; nr];
+    let mut border: Vec<(u32, f64)> = Vec::new();
+    for a in order {
+        let a = a as usize;
+        if !alive[a] {
+            continue;
+        }
+        border.clear();
+        for &f in &members[a] {
+            let t = input.triangles[f as usize];
+            for (i, &k) in input.topology.neighbors[f as usize].iter().enumerate() {
+                if k == NO_FACET || p.region_of_facet[k as usize] as usize == a {
+                    continue;
+                }
+                let b = p.region_of_facet[k as usize];
+                let length = input.positions[t[i] as usize]
+                    .distance(input.positions[t[(i + 1) % 3] as usize]);
+                match border.iter_mut().find(|e| e.0 == b) {
+                    Some(e) => e.1 += length,
+                    None => border.push((b, length)),
+                }
+            }
+        }
+        let admits = |b: u32| {
+            let normal = input.metrics[p.region_generator[b as usize] as usize].normal;
+            area[a] <= ratio * area[b as usize]
+                && members[a]
+                    .iter()
+                    .all(|&f| input.geometry[f as usize].normal.dot(normal) >= input.cos_epsilon)
+        };
+        let Some(b) = border
+            .iter()
+            .filter(|&&(b, _)| admits(b))
+            .max_by(|x, y| x.1.total_cmp(&y.1).then(y.0.cmp(&x.0)))
+            .map(|e| e.0 as usize)
+        else {
+            continue;
+        };
+        let moved = std::mem::take(&mut members[a]);
+        for &f in &moved {
+            p.region_of_facet[f as usize] = b as u32;
+        }
+        members[b].extend(moved);
+        area[b] += area[a];
+        alive[a] = false;
+        p.repairs.absorbed += 1;
+    }
+    let mut new_id = vec![UNASSIGNED; nr];
+    let mut next = 0;
+    for r in 0..nr {
+        if alive[r] {
+            new_id[r] = next as u32;
+            p.region_generator[next] = p.region_generator[r];
+            p.region_seed[next] = p.region_seed[r];
+            next += 1;
+        }
+    }
+    p.region_generator.truncate(next);
+    p.region_seed.truncate(next);
+    for r in p.region_of_facet.iter_mut() {
+        *r = new_id[*r as usize];
+    }
 }
 
 /// Which crease guard a flood applies, n̄_g being the metric normal of the region's generator.

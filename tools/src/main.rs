@@ -44,7 +44,7 @@ struct Cli {
 enum Command {
     /// Remesh a triangle mesh (OBJ, OFF, PLY or STL).
     #[command(after_help = EXAMPLES)]
-    Remesh(RemeshArgs),
+    Remesh(Box<RemeshArgs>),
     /// Measure any polygon mesh against a reference triangle surface (the `output` figures of
     /// `remesh`), to compare remeshers on equal terms.
     #[command(after_help = EXAMPLES)]
@@ -86,6 +86,16 @@ struct RemeshArgs {
         allow_negative_numbers = true
     )]
     beta: f64,
+    /// Sliver absorption: a region at most R times the area of a neighbour whose metric normal is
+    /// within ε of all its facets joins that neighbour (fewer tiny polygons and T-junctions, the
+    /// tolerance kept), in [0, 1]; 0 disables.
+    #[arg(
+        long,
+        default_value_t = rectmesh::meshing::partition::PartitionParams::default().sliver_ratio,
+        value_name = "R",
+        allow_negative_numbers = true
+    )]
+    sliver_ratio: f64,
     /// Write one row per output polygon (`polygon,region,generator_facet,corners,area`) here.
     #[arg(long, value_name = "FILE.csv")]
     polygon_csv: Option<PathBuf>,

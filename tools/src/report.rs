@@ -141,6 +141,8 @@ pub struct ParamsReport {
     /// the candidates were built.
     pub candidates: &'static str,
     pub beta: f64,
+    /// The sliver absorption's area ratio (0: off).
+    pub sliver_ratio: f64,
 }
 
 #[derive(Debug, Default, Serialize)]

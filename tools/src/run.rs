@@ -13,6 +13,7 @@ use rectmesh::decomposition::{
 };
 use rectmesh::io::{IntakeReport, LoadedMesh, MeshError, write_atomically, write_tri_mesh};
 use rectmesh::meshing::MeshingParams;
+use rectmesh::meshing::partition::PartitionParams;
 use rectmesh::meshing::quality::{QualityParams, output_quality};
 use rectmesh::metric::MetricParams;
 use rectmesh::render::maps::nearest_covering_generator;
@@ -104,6 +105,7 @@ struct RunInput {
     want_csv: bool,
     want_visuals: bool,
     beta: f64,
+    sliver_ratio: f64,
 }
 
 fn run_pipeline(run: RunInput) -> Result<RunOutcome, CliError> {
@@ -117,6 +119,10 @@ fn run_pipeline(run: RunInput) -> Result<RunOutcome, CliError> {
         decomposition: run.decomposition,
         meshing: MeshingParams {
             beta: run.beta,
+            partition: PartitionParams {
+                sliver_ratio: run.sliver_ratio,
+                ..PartitionParams::default()
+            },
             ..MeshingParams::default()
         },
         until: match run.until {
@@ -260,6 +266,7 @@ fn run_pipeline(run: RunInput) -> Result<RunOutcome, CliError> {
                 Until::Mesh => "mesh",
             },
             beta: run.beta,
+            sliver_ratio: run.sliver_ratio,
             alpha: run.decomposition.energy.alpha,
             seed: run.decomposition.seed,
             relocate_fraction: run.decomposition.relocate_fraction,
@@ -529,6 +536,12 @@ pub fn remesh(args: &RemeshArgs, quiet: bool) -> Result<(), CliError> {
             args.beta
         )));
     }
+    if !(0.0..=1.0).contains(&args.sliver_ratio) {
+        return Err(CliError::Usage(format!(
+            "--sliver-ratio must lie in [0, 1], got {}",
+            args.sliver_ratio
+        )));
+    }
     let meshes = args.until >= Until::Partition;
     if !meshes && (args.output.is_some() || args.polygon_csv.is_some()) {
         return Err(CliError::Usage(
@@ -590,6 +603,7 @@ pub fn remesh(args: &RemeshArgs, quiet: bool) -> Result<(), CliError> {
         want_csv: args.metric_csv.is_some(),
         want_visuals: args.exr.is_some() || args.png_dir.is_some(),
         beta: args.beta,
+        sliver_ratio: args.sliver_ratio,
     })?;
     let mut outcome = outcome;
     if let (Some(path), Some(mesh)) = (&args.output, &outcome.mesh) {
@@ -718,6 +732,7 @@ pub fn default_job(quiet: bool) -> Result<(), CliError> {
         want_csv: true,
         want_visuals: true,
         beta: MeshingParams::default().beta,
+        sliver_ratio: PartitionParams::default().sliver_ratio,
     })?;
     let mut outcome = outcome;
     let mesh_path = dir.join("remeshed-cad-part.obj");

@@ -485,6 +485,10 @@ fn remesh_output_rules() {
             2,
         ),
         (
+            &["remesh", "box.obj", "-o", "x.obj", "--sliver-ratio", "-0.1"][..],
+            2,
+        ),
+        (
             &["remesh", "box.obj", "-o", "x.obj", "--until", "metric"][..],
             2,
         ),
@@ -512,6 +516,9 @@ fn remesh_output_rules() {
     assert_eq!(report["params"]["until"], "partition");
     assert_eq!(report["meshing"]["collapse"]["collapsed"], 0);
     assert_eq!(report["output"]["polygons"], 6);
+    // The sliver absorption's ratio is reported; a box has no slivers to absorb.
+    assert_eq!(report["params"]["sliver_ratio"].as_f64(), Some(0.1));
+    assert_eq!(report["meshing"]["repairs"]["absorbed"], 0);
 }
 
 /// The layer names and each layer's channel names of an EXR file.
