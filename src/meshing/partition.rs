@@ -189,7 +189,7 @@ pub fn partition(
 /// within ε of its generator's metric normal — still holds. A region no neighbour admits stays. The
 /// merged region keeps b's generator and seed and is a candidate again for larger neighbours.
 /// Region ids are then compacted in order; the disk repair that follows splits any union that is
-/// not a disk. O(Σ border) per absorbed region.
+/// not a disk. Each region is scanned once when its turn comes (its facets and their neighbours).
 fn absorb_slivers(input: &DecompositionInput<'_>, ratio: f64, p: &mut Partition) {
     let nr = p.region_count();
     let (offsets, ids) = p.facets_by_region();
