@@ -104,8 +104,7 @@ struct RunInput {
     started: Instant,
     want_csv: bool,
     want_visuals: bool,
-    beta: f64,
-    sliver_ratio: f64,
+    meshing: MeshingParams,
 }
 
 fn run_pipeline(run: RunInput) -> Result<RunOutcome, CliError> {
@@ -117,14 +116,7 @@ fn run_pipeline(run: RunInput) -> Result<RunOutcome, CliError> {
         smoothing: run.smoothing,
         threads: run.threads,
         decomposition: run.decomposition,
-        meshing: MeshingParams {
-            beta: run.beta,
-            partition: PartitionParams {
-                sliver_ratio: run.sliver_ratio,
-                ..PartitionParams::default()
-            },
-            ..MeshingParams::default()
-        },
+        meshing: run.meshing,
         until: match run.until {
             Until::Metric => Stage::Metric,
             Until::Decomposition => Stage::Decomposition,
@@ -214,7 +206,7 @@ fn run_pipeline(run: RunInput) -> Result<RunOutcome, CliError> {
                 .expect("writing to memory succeeds");
             let summary = MeshingSummary {
                 beta: if run.until == Until::Mesh {
-                    run.beta
+                    run.meshing.beta
                 } else {
                     0.0
                 },
@@ -265,8 +257,8 @@ fn run_pipeline(run: RunInput) -> Result<RunOutcome, CliError> {
                 Until::Partition => "partition",
                 Until::Mesh => "mesh",
             },
-            beta: run.beta,
-            sliver_ratio: run.sliver_ratio,
+            beta: run.meshing.beta,
+            sliver_ratio: run.meshing.partition.sliver_ratio,
             alpha: run.decomposition.energy.alpha,
             seed: run.decomposition.seed,
             relocate_fraction: run.decomposition.relocate_fraction,
@@ -602,8 +594,14 @@ pub fn remesh(args: &RemeshArgs, quiet: bool) -> Result<(), CliError> {
         started,
         want_csv: args.metric_csv.is_some(),
         want_visuals: args.exr.is_some() || args.png_dir.is_some(),
-        beta: args.beta,
-        sliver_ratio: args.sliver_ratio,
+        meshing: MeshingParams {
+            beta: args.beta,
+            partition: PartitionParams {
+                sliver_ratio: args.sliver_ratio,
+                ..PartitionParams::default()
+            },
+            ..MeshingParams::default()
+        },
     })?;
     let mut outcome = outcome;
     if let (Some(path), Some(mesh)) = (&args.output, &outcome.mesh) {
@@ -731,8 +729,7 @@ pub fn default_job(quiet: bool) -> Result<(), CliError> {
         started,
         want_csv: true,
         want_visuals: true,
-        beta: MeshingParams::default().beta,
-        sliver_ratio: PartitionParams::default().sliver_ratio,
+        meshing: MeshingParams::default(),
     })?;
     let mut outcome = outcome;
     let mesh_path = dir.join("remeshed-cad-part.obj");
