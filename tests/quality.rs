@@ -5,7 +5,8 @@ use std::collections::BTreeMap;
 use glam::DVec3;
 use rectmesh::components::FacetGeometry;
 use rectmesh::meshing::quality::{
-    OutputQuality, QualityParams, interior_angles_deg, nearest_polygons, output_quality,
+    OutputQuality, QualityParams, interior_angles_deg, nearest_polygons, nearest_polygons_near,
+    output_quality,
 };
 use rectmesh::rng::Rng;
 use rectmesh::topology::Topology;
@@ -471,6 +472,19 @@ fn nearest_polygons_matches_brute_force() {
         assert!(
             differing < 50,
             "case {case}: {differing} ties resolved differently"
+        );
+        // Guesses only speed the search up: right, wrong, out-of-range or none, same answers.
+        let hints: Vec<u32> = (0..points.len())
+            .map(|i| match i % 3 {
+                0 => got[i],
+                1 => rng.below(mesh.polygons.len() as u64) as u32,
+                _ => u32::MAX,
+            })
+            .collect();
+        assert_eq!(
+            nearest_polygons_near(&points, &mesh, Some(&hints)),
+            got,
+            "case {case}"
         );
     }
 }

@@ -178,7 +178,7 @@ pub fn partition(
     if params.sliver_ratio > 0.0 && params.crease_guard {
         absorb_slivers(input, params.sliver_ratio, &mut p);
     }
-    repair_disks(input, &mut p);
+    repair_disks(input, &mut p, None);
     p
 }
 
@@ -361,77 +361,153 @@ pub fn disk_regions(
     region_of_facet: &[u32],
     regions: usize,
 ) -> Vec<bool> {
-    let tri = input.triangles;
-    let topo = input.topology;
     // χ_r = V_r − E_r + F_r.
     let mut chi = vec![0i64; regions];
     let mut pinched = vec![false; regions];
-    for (f, &r) in region_of_facet.iter().enumerate() {
-        chi[r as usize] += 1;
-        for i in 0..3 {
-            let k = topo.neighbors[f][i];
-            // An edge inside the region is counted once (from its smaller facet); a border edge once
-            // per side.
-            if k == NO_FACET || region_of_facet[k as usize] != r || (f as u32) < k {
-                chi[r as usize] -= 1;
-            }
-        }
+    for f in 0..region_of_facet.len() as u32 {
+        let r = region_of_facet[f as usize];
+        chi[r as usize] += facet_and_edges(input, region_of_facet, f);
     }
     let mut fan_regions: Vec<(u32, u32, u32)> = Vec::new();
     for v in 0..input.positions.len() as u32 {
-        let fan = topo.vertex_facets(v);
-        if fan.is_empty() {
-            continue;
-        }
-        // Per region at v: (region, facets in the fan, edges at v inside the region counted twice).
-        fan_regions.clear();
-        for &f in fan {
-            let r = region_of_facet[f as usize];
-            let t = tri[f as usize];
-            let mut inner = 0;
-            for i in 0..3 {
-                if t[i] == v || t[(i + 1) % 3] == v {
-                    let k = topo.neighbors[f as usize][i];
-                    if k != NO_FACET && region_of_facet[k as usize] == r {
-                        inner += 1;
-                    }
-                }
-            }
-            match fan_regions.iter_mut().find(|e| e.0 == r) {
-                Some(e) => {
-                    e.1 += 1;
-                    e.2 += inner;
-                }
-                None => fan_regions.push((r, 1, inner)),
-            }
-        }
+        fan_wedges(input, region_of_facet, v, &mut fan_regions);
         for &(r, facets, inner2) in &fan_regions {
             chi[r as usize] += 1;
-            // Wedges = facets − inner edges, except a whole closed fan, which is one wedge.
-            let wedges = facets - inner2 / 2;
-            if wedges >= 2 {
-                pinched[r as usize] = true;
-            }
+            pinched[r as usize] |= is_pinch(facets, inner2);
         }
     }
     (0..regions).map(|r| chi[r] == 1 && !pinched[r]).collect()
 }
 
-/// Splits non-disk regions until every region is a disk.
-pub(crate) fn repair_disks(input: &DecompositionInput<'_>, p: &mut Partition) {
+/// Whether region `r`, whose facets are `facets`, is a topological disk (as [`disk_regions`]
+/// decides), in time proportional to its facets and their vertex fans; `seen` is scratch.
+fn region_is_disk(
+    input: &DecompositionInput<'_>,
+    region_of_facet: &[u32],
+    r: u32,
+    facets: &[u32],
+    seen: &mut EpochSet,
+) -> bool {
+    let mut chi: i64 = facets
+        .iter()
+        .map(|&f| facet_and_edges(input, region_of_facet, f))
+        .sum();
+    let mut fan_regions: Vec<(u32, u32, u32)> = Vec::new();
+    seen.clear();
+    for &f in facets {
+        for v in input.triangles[f as usize] {
+            if !seen.insert(v) {
+                continue;
+            }
+            fan_wedges(input, region_of_facet, v, &mut fan_regions);
+            let &(_, count, inner2) = fan_regions
+                .iter()
+                .find(|e| e.0 == r)
+                .expect("v is a vertex of a facet of r");
+            if is_pinch(count, inner2) {
+                return false;
+            }
+            chi += 1;
+        }
+    }
+    chi == 1
+}
+
+/// Facet f's share of its region's F − E: 1 for the facet, −1 for each border edge (counted once
+/// per side) and for each inner edge seen from its smaller facet (so once).
+fn facet_and_edges(input: &DecompositionInput<'_>, region_of_facet: &[u32], f: u32) -> i64 {
+    let r = region_of_facet[f as usize];
+    let mut share = 1;
+    for &k in &input.topology.neighbors[f as usize] {
+        if k == NO_FACET || region_of_facet[k as usize] != r || f < k {
+            share -= 1;
+        }
+    }
+    share
+}
+
+/// Per region around vertex v: (region, facets of the fan in it, edges at v inside it counted
+/// twice), into `out`.
+fn fan_wedges(
+    input: &DecompositionInput<'_>,
+    region_of_facet: &[u32],
+    v: u32,
+    out: &mut Vec<(u32, u32, u32)>,
+) {
+    out.clear();
+    for &f in input.topology.vertex_facets(v) {
+        let r = region_of_facet[f as usize];
+        let t = input.triangles[f as usize];
+        let mut inner = 0;
+        for i in 0..3 {
+            if t[i] == v || t[(i + 1) % 3] == v {
+                let k = input.topology.neighbors[f as usize][i];
+                if k != NO_FACET && region_of_facet[k as usize] == r {
+                    inner += 1;
+                }
+            }
+        }
+        match out.iter_mut().find(|e| e.0 == r) {
+            Some(e) => {
+                e.1 += 1;
+                e.2 += inner;
+            }
+            None => out.push((r, 1, inner)),
+        }
+    }
+}
+
+/// Whether a region meets a vertex's fan in two or more wedges: wedges = facets − inner edges,
+/// except a whole closed fan, which is one wedge.
+fn is_pinch(facets: u32, inner2: u32) -> bool {
+    facets - inner2 / 2 >= 2
+}
+
+/// Splits non-disk regions until every region is a disk. `suspects` names the regions that may
+/// not be disks (None: all). Each round splits the non-disk suspects in increasing id; only the two
+/// halves of a split can be non-disks afterwards, so they are the next round's suspects, checked
+/// region by region — the same splits, in the same order, as re-checking every region each round.
+pub(crate) fn repair_disks(
+    input: &DecompositionInput<'_>,
+    p: &mut Partition,
+    suspects: Option<Vec<u32>>,
+) {
     let n = input.geometry.len();
     let neighbors = &input.topology.neighbors;
     let mut hops = vec![0u32; n];
     let mut seen = EpochSet::new(n);
+    let mut vertices_seen = EpochSet::new(input.positions.len());
     let mut queue: VecDeque<(u32, u32)> = VecDeque::new();
     let mut labels: Vec<(u32, u32)> = Vec::new();
+    let mut bad: Vec<u32> = match suspects {
+        None => {
+            let disks = disk_regions(input, &p.region_of_facet, p.region_count());
+            (0..p.region_count() as u32)
+                .filter(|&r| !disks[r as usize])
+                .collect()
+        }
+        Some(mut suspects) => {
+            suspects.sort_unstable();
+            suspects.dedup();
+            let mut members: Vec<Vec<u32>> = vec![Vec::new(); suspects.len()];
+            for (f, r) in p.region_of_facet.iter().enumerate() {
+                if let Ok(i) = suspects.binary_search(r) {
+                    members[i].push(f as u32);
+                }
+            }
+            suspects
+                .into_iter()
+                .zip(members)
+                .filter(|(r, facets)| {
+                    !region_is_disk(input, &p.region_of_facet, *r, facets, &mut vertices_seen)
+                })
+                .map(|(r, _)| r)
+                .collect()
+        }
+    };
     loop {
-        let disks = disk_regions(input, &p.region_of_facet, p.region_count());
-        let bad: Vec<u32> = (0..p.region_count() as u32)
-            .filter(|&r| !disks[r as usize])
-            .collect();
-        let mut split_any = false;
-        for r in bad {
+        let mut halves: Vec<(u32, Vec<u32>)> = Vec::new();
+        for r in std::mem::take(&mut bad) {
             // Hop distances from the seed inside the region; the farthest facet (smallest id among
             // the farthest) seeds the new half.
             let seed = p.region_seed[r as usize];
@@ -460,7 +536,6 @@ pub(crate) fn repair_disks(input: &DecompositionInput<'_>, p: &mut Partition) {
             p.region_generator.push(p.region_generator[r as usize]);
             p.region_seed.push(far);
             p.repairs.splits += 1;
-            split_any = true;
             // Two-source breadth-first flood: each facet takes the label of the wave that reaches it
             // first (the seed's on ties), so each half is connected through its BFS tree.
             seen.clear();
@@ -479,12 +554,24 @@ pub(crate) fn repair_disks(input: &DecompositionInput<'_>, p: &mut Partition) {
                     }
                 }
             }
+            let (mut first, mut second) = (Vec::new(), Vec::new());
             for &(f, label) in &labels {
                 p.region_of_facet[f as usize] = label;
+                if label == r { &mut first } else { &mut second }.push(f);
             }
+            halves.push((r, first));
+            halves.push((new, second));
         }
-        if !split_any {
+        if halves.is_empty() {
             return;
         }
+        halves.sort_unstable_by_key(|h| h.0);
+        bad = halves
+            .into_iter()
+            .filter(|(r, facets)| {
+                !region_is_disk(input, &p.region_of_facet, *r, facets, &mut vertices_seen)
+            })
+            .map(|(r, _)| r)
+            .collect();
     }
 }

@@ -213,7 +213,7 @@ pub fn output_quality(
 
     let normals: Vec<DVec3> = (0..n).map(|p| poly.newell_normal(p)).collect();
     let centroids: Vec<DVec3> = geometry.iter().map(|g| g.centroid).collect();
-    let nearest = nearest_polygons(&centroids, poly);
+    let nearest = nearest_polygons_near(&centroids, poly, polygon_of_facet);
     let angle_to = |f: usize, p: u32| -> Option<(f64, f64)> {
         let normal = normals.get(p as usize)?;
         Some((angle_deg(geometry[f].normal, *normal), geometry[f].area))
@@ -473,13 +473,34 @@ fn min_area_rectangle(hull: &[DVec2]) -> Option<(f64, f64)> {
 /// # Panics
 /// If a polygon names a vertex past `poly.positions`.
 pub fn nearest_polygons(points: &[DVec3], poly: &PolyMesh) -> Vec<u32> {
+    nearest_polygons_near(points, poly, None)
+}
+
+/// [`nearest_polygons`] with a guess per point (`hints[i]`, a polygon id; ids past the mesh are
+/// ignored): the distance to the guessed polygon replaces the growing cube of the first query as
+/// the bound, which saves most of the work when the guess is close (each facet's own region in
+/// the pipeline). The result does not depend on the guesses: every triangle within the bound is
+/// still examined.
+///
+/// # Panics
+/// If a polygon names a vertex past `poly.positions`, or `hints` is not one per point.
+pub fn nearest_polygons_near(points: &[DVec3], poly: &PolyMesh, hints: Option<&[u32]>) -> Vec<u32> {
+    if let Some(h) = hints {
+        assert_eq!(
+            h.len(),
+            points.len(),
+            "nearest_polygons_near: one hint per point"
+        );
+    }
     let fans = FanTriangles::new(poly);
     if fans.owner.is_empty() {
         return vec![u32::MAX; points.len()];
     }
-    points
-        .par_iter()
-        .map_init(Vec::new, |hits, &q| fans.nearest(q, hits))
+    (0..points.len())
+        .into_par_iter()
+        .map_init(Vec::new, |hits, i| {
+            fans.nearest(points[i], hints.map(|h| h[i]), hits)
+        })
         .collect()
 }
 
@@ -487,6 +508,9 @@ pub fn nearest_polygons(points: &[DVec3], poly: &PolyMesh) -> Vec<u32> {
 struct FanTriangles {
     corners: Vec<[DVec3; 3]>,
     owner: Vec<u32>,
+    /// The fan triangles of polygon p are `first[p]..first[p + 1]`.
+    first: Vec<u32>,
+
     bvh: Bvh2,
     /// Initial query half-width r₀ > 0.
     start_radius: f64,
@@ -498,6 +522,7 @@ impl FanTriangles {
     fn new(poly: &PolyMesh) -> Self {
         let mut corners = Vec::new();
         let mut owner = Vec::new();
+        let mut first_triangle = vec![0];
         for (p, polygon) in poly.polygons.iter().enumerate() {
             if let Some((&first, rest)) = polygon.split_first() {
                 for w in rest.windows(2) {
@@ -505,6 +530,7 @@ impl FanTriangles {
                     owner.push(p as u32);
                 }
             }
+            first_triangle.push(corners.len() as u32);
         }
         let boxes: Vec<Aabb> = corners
             .iter()
@@ -541,6 +567,7 @@ impl FanTriangles {
         FanTriangles {
             corners,
             owner,
+            first: first_triangle,
             bvh,
             start_radius,
             scale,
@@ -561,8 +588,13 @@ impl FanTriangles {
         });
     }
 
-    fn nearest(&self, q: DVec3, hits: &mut Vec<u32>) -> u32 {
+    /// The nearest polygon to q; the fan triangles of polygon `hint` (if it has any) give the
+    /// first bound.
+    fn nearest(&self, q: DVec3, hint: Option<u32>, hits: &mut Vec<u32>) -> u32 {
         hits.clear();
+        if let Some(p) = hint.filter(|&p| (p as usize) + 1 < self.first.len()) {
+            hits.extend(self.first[p as usize]..self.first[p as usize + 1]);
+        }
         let mut r = self.start_radius;
         while hits.is_empty() {
             if !r.is_finite() {

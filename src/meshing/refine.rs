@@ -164,12 +164,15 @@ pub fn refine_to_tolerance(
         if splits.is_empty() {
             break;
         }
+        let regions_before = partition.region_count();
         for &(r, f1, f2) in &splits {
             split(input, partition, r, f1, f2);
         }
         stats.rounds += 1;
         stats.splits += splits.len();
-        repair_disks(input, partition);
+        let mut split_regions: Vec<u32> = splits.iter().map(|s| s.0).collect();
+        split_regions.extend(regions_before as u32..partition.region_count() as u32);
+        repair_disks(input, partition, Some(split_regions));
         *extraction = extract(input.positions, input.triangles, input.topology, partition);
     }
     stats
