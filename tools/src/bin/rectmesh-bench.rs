@@ -161,6 +161,22 @@ fn main() {
         let t3 = Instant::now();
         let dinput =
             DecompositionInput::new(mesh, &geometry, &metrics, &topology, params.cos_epsilon());
+        // GENERATORS_CACHE=FILE: the generator facets of an earlier run on the same mesh (keyed on
+        // the facet count only) stand in for the decomposition, for timing the meshing alone.
+        let generators_cache = std::env::var_os("GENERATORS_CACHE").map(PathBuf::from);
+        if let Some(generators) = generators_cache
+            .as_deref()
+            .and_then(|p| read_generators(p, mesh.facet_count()))
+        {
+            println!(
+                "  decomposition skipped: {} generators from the cache",
+                generators.len()
+            );
+            for _ in 0..repeats() {
+                bench_meshing(&path, mesh, &geometry, &dinput, &generators);
+            }
+            continue;
+        }
         let recosting = if std::env::var_os("EAGER").is_some() {
             rectmesh::decomposition::Recosting::Eager
         } else {
@@ -217,7 +233,43 @@ fn main() {
         if !greedy.converged() {
             println!("  (decomposition stopped by BUDGET before convergence)");
         }
-        bench_meshing(&path, mesh, &geometry, &dinput, &greedy.generator_facets());
+        let generators = greedy.generator_facets();
+        if let Some(p) = &generators_cache {
+            write_generators(p, mesh.facet_count(), &generators);
+        }
+        for _ in 0..repeats() {
+            bench_meshing(&path, mesh, &geometry, &dinput, &generators);
+        }
+    }
+}
+
+/// MESHING_REPEAT=K times the meshing stage K times (default once).
+fn repeats() -> usize {
+    std::env::var("MESHING_REPEAT")
+        .ok()
+        .and_then(|k| k.parse().ok())
+        .unwrap_or(1)
+}
+
+/// The generator facets stored by [`write_generators`] for a mesh of `facets` facets, if any.
+fn read_generators(path: &std::path::Path, facets: usize) -> Option<Vec<u32>> {
+    let text = std::fs::read_to_string(path).ok()?;
+    let mut numbers = text.split_whitespace().map(|t| t.parse::<u32>().ok());
+    if numbers.next()?? as usize != facets {
+        return None;
+    }
+    numbers.collect()
+}
+
+/// Stores `generators` (facet ids of a mesh of `facets` facets) as whitespace-separated numbers.
+fn write_generators(path: &std::path::Path, facets: usize, generators: &[u32]) {
+    let mut text = facets.to_string();
+    for g in generators {
+        text.push(' ');
+        text.push_str(&g.to_string());
+    }
+    if let Err(e) = std::fs::write(path, text) {
+        eprintln!("{}: {e}", path.display());
     }
 }
 
@@ -277,6 +329,13 @@ fn bench_meshing(
         &QualityParams::default(),
     );
     let t_quality = t3.elapsed().as_secs_f64();
+    let digest = {
+        use std::hash::{DefaultHasher, Hash, Hasher};
+        let mut h = DefaultHasher::new();
+        meshing.partition.region_of_facet.hash(&mut h);
+        meshing.mesh.polygons.hash(&mut h);
+        h.finish()
+    };
     let out = std::env::temp_dir().join(format!(
         "rectmesh-bench-{}.obj",
         path.file_stem().and_then(|s| s.to_str()).unwrap_or("mesh")
@@ -290,7 +349,7 @@ fn bench_meshing(
         eprintln!("{e}");
     }
     println!(
-        "  meshing {:.3} s (partition {:.3} s, extraction {:.3} s, refinement {:.3} s: {} splits, collapse {:.3} s) | quality {:.3} s | write {:.3} s | {} polygons, near-rectangles {:.2}, within ε {:.3} | peak RSS {:.0} MiB",
+        "  meshing {:.3} s (partition {:.3} s, extraction {:.3} s, refinement {:.3} s: {} splits, collapse {:.3} s) | quality {:.3} s | write {:.3} s | {} polygons, near-rectangles {:.2}, within ε {:.3} | peak RSS {:.0} MiB | digest {digest:016x}",
         t_partition + t_extract + t_refine + t_collapse,
         t_partition,
         t_extract,
