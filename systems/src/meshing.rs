@@ -9,8 +9,10 @@
 //!
 //! After a β edit ([`BetaChanged`]) only the collapse re-runs, on the kept partition and extraction
 //! ([`MeshingState::collapses`] counts these). Otherwise — after every other edit too — the
-//! partition is recomputed over the whole surface (≈ N log N, tens of milliseconds at 200K facets);
-//! re-flooding only the regions of changed generators (`notes/algorithm.md` §7) is not built yet.
+//! partition is recomputed over the whole surface (≈ N log N; the whole meshing stage takes
+//! 0.4 s on amo's 180K facets), so it equals a fresh run on the same generators bit for bit;
+//! re-flooding only the regions of changed generators (`notes/algorithm.md` §7) is not built
+//! (decision 0013 says why and how it could be done exactly).
 //! [`EngineEvent::ResultReady`] follows every new result.
 
 use bevy_ecs::prelude::*;
