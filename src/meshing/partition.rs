@@ -486,27 +486,10 @@ pub(crate) fn repair_disks(
                 .filter(|&r| !disks[r as usize])
                 .collect()
         }
-        Some(mut suspects) => {
-            suspects.sort_unstable();
-            suspects.dedup();
-            let mut members: Vec<Vec<u32>> = vec![Vec::new(); suspects.len()];
-            for (f, r) in p.region_of_facet.iter().enumerate() {
-                if let Ok(i) = suspects.binary_search(r) {
-                    members[i].push(f as u32);
-                }
-            }
-            suspects
-                .into_iter()
-                .zip(members)
-                .filter(|(r, facets)| {
-                    !region_is_disk(input, &p.region_of_facet, *r, facets, &mut vertices_seen)
-                })
-                .map(|(r, _)| r)
-                .collect()
-        }
+        Some(suspects) => non_disks(input, p, suspects, &mut vertices_seen),
     };
     loop {
-        let mut halves: Vec<(u32, Vec<u32>)> = Vec::new();
+        let mut halves: Vec<u32> = Vec::new();
         for r in std::mem::take(&mut bad) {
             // Hop distances from the seed inside the region; the farthest facet (smallest id among
             // the farthest) seeds the new half.
@@ -554,24 +537,38 @@ pub(crate) fn repair_disks(
                     }
                 }
             }
-            let (mut first, mut second) = (Vec::new(), Vec::new());
             for &(f, label) in &labels {
                 p.region_of_facet[f as usize] = label;
-                if label == r { &mut first } else { &mut second }.push(f);
             }
-            halves.push((r, first));
-            halves.push((new, second));
+            halves.extend([r, new]);
         }
         if halves.is_empty() {
             return;
         }
-        halves.sort_unstable_by_key(|h| h.0);
-        bad = halves
-            .into_iter()
-            .filter(|(r, facets)| {
-                !region_is_disk(input, &p.region_of_facet, *r, facets, &mut vertices_seen)
-            })
-            .map(|(r, _)| r)
-            .collect();
+        bad = non_disks(input, p, halves, &mut vertices_seen);
     }
+}
+
+/// The regions of `suspects` that are not disks, in increasing id, each checked on its own facets
+/// (one scan of the facets gathers them); `seen` is scratch over the vertices.
+fn non_disks(
+    input: &DecompositionInput<'_>,
+    p: &Partition,
+    mut suspects: Vec<u32>,
+    seen: &mut EpochSet,
+) -> Vec<u32> {
+    suspects.sort_unstable();
+    suspects.dedup();
+    let mut members: Vec<Vec<u32>> = vec![Vec::new(); suspects.len()];
+    for (f, r) in p.region_of_facet.iter().enumerate() {
+        if let Ok(i) = suspects.binary_search(r) {
+            members[i].push(f as u32);
+        }
+    }
+    suspects
+        .into_iter()
+        .zip(members)
+        .filter(|(r, facets)| !region_is_disk(input, &p.region_of_facet, *r, facets, seen))
+        .map(|(r, _)| r)
+        .collect()
 }
