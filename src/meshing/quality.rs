@@ -510,7 +510,6 @@ struct FanTriangles {
     owner: Vec<u32>,
     /// The fan triangles of polygon p are `first[p]..first[p + 1]`.
     first: Vec<u32>,
-
     bvh: Bvh2,
     /// Initial query half-width r₀ > 0.
     start_radius: f64,
