@@ -75,7 +75,8 @@ pub struct FloodScratch {
     pub(crate) removed_facet_ranks: crate::decomposition::blockset::RankBitmap,
     pub(crate) added_facet_ranks: crate::decomposition::blockset::RankBitmap,
     pub(crate) removed_vertices: EpochSet,
-    /// Per-vertex values attached to `removed_vertices` (grown on first use).
+    /// Per-vertex values attached to `removed_vertices` (grown on first use). The greedy keys
+    /// `second_vertices`, `removed_vertices` and `delta` by vertex rank.
     pub(crate) delta: Vec<f64>,
     /// Buffers that turn flooded lists into block sets.
     pub(crate) blocks: crate::decomposition::blockset::BlockBuilder,

@@ -30,6 +30,7 @@ use super::candidates::{
 use super::edit::{SurfaceEdit, reflood_set};
 use super::energy::{CornerFrame, CornerView, EnergyParams, Isolation, pair_term, vertex_energy};
 use crate::rng::mix;
+use glam::DVec3;
 use rayon::prelude::*;
 use smallvec::SmallVec;
 use std::cmp::Ordering;
@@ -285,15 +286,13 @@ impl CandidateSets {
         self.vertices.ids(&order.vertices)
     }
 
-    /// Each vertex of V₂ with the candidate's view of it (its quadrant corner χ and the weight
-    /// Φ(χ, w)/ḡ, as [`CornerView::new`] computes them), in increasing rank.
-    fn views<'a>(
-        &'a self,
-        input: &'a DecompositionInput<'a>,
-        order: &'a MeshOrder,
-    ) -> impl Iterator<Item = (u32, CornerView)> + 'a {
-        self.vertex_ids(order)
-            .map(move |w| (w, self.frame.view(self.id, input.positions[w as usize])))
+    /// The rank of each vertex of V₂ with the candidate's view of it (its quadrant corner χ and
+    /// the weight Φ(χ, w)/ḡ, as [`CornerView::new`] computes them), in increasing rank;
+    /// `positions` holds the vertex positions by rank.
+    fn views<'a>(&'a self, positions: &'a [DVec3]) -> impl Iterator<Item = (u32, CornerView)> + 'a {
+        self.vertices
+            .ranks()
+            .map(move |r| (r, self.frame.view(self.id, positions[r as usize])))
     }
 
     /// Bytes held by the sets.
@@ -481,6 +480,13 @@ fn addition_floor(energy: f64, covering: usize) -> f64 {
     }
 }
 
+/// The positions of `input`'s vertices by their rank in `order`.
+fn ranked_positions(order: &MeshOrder, input: &DecompositionInput<'_>) -> Vec<DVec3> {
+    (0..input.positions.len() as u32)
+        .map(|r| input.positions[order.vertices.element(r) as usize])
+        .collect()
+}
+
 /// A lower bound lowered by a relative 10⁻¹⁰, which covers the rounding of the sums behind it.
 fn with_slack(bound: f64) -> f64 {
     bound - 1e-10 * (1.0 + bound.abs())
@@ -546,8 +552,11 @@ pub struct Greedy {
     /// ... and the same counts as bit planes over facet ranks, for the coverage sums over C.
     coverage_planes: CountPlanes,
     /// N_w, P(w), the zone count and E_f(w) of every vertex, packed so that an evaluation reads
-    /// one record per vertex.
+    /// one record per vertex, by vertex *rank* so that the walks over V₂'s blocks read
+    /// neighbouring records.
     vertex_state: Vec<VertexState>,
+    /// The vertex positions by rank (refreshed by [`Greedy::edit`]), for the candidates' views.
+    rank_positions: Vec<DVec3>,
     /// E_f(w) per vertex: the same values as `vertex_state`, as a slice for the callers.
     vertex_energy: Vec<f64>,
     coverage_energy: u64,
@@ -567,8 +576,9 @@ pub struct Greedy {
     bounded: usize,
     /// (`recosted`, `bounded`) when the constructor had filled the queue.
     fill: (usize, usize),
-    /// ⌊w⌋ per vertex: a lower bound of E_f(w; N_w ∪ {o}) − E_f(w) for any added candidate o
-    /// ([`Greedy::add_bound`]).
+    /// ⌊w⌋ per vertex *rank*: a lower bound of E_f(w; N_w ∪ {o}) − E_f(w) for any added candidate
+    /// o ([`Greedy::add_bound`]). Indexed by rank so that a bound's walk over a block of V₂ reads
+    /// one contiguous run instead of scattered vertex records.
     add_floor: Vec<f64>,
     /// The vertex ranks the last application touched (V₂ of the generators it removed and added).
     touched: RankBitmap,
@@ -679,6 +689,7 @@ impl Greedy {
     /// by a candidate whose C holds it and whose rectangle matches its own), not necessarily the
     /// one a fresh start would pick, which depends on the whole surface's order of rectangle areas.
     pub fn edit(&mut self, input: &DecompositionInput<'_>, edit: &SurfaceEdit) -> EditOutcome {
+        self.rank_positions = ranked_positions(&self.order, input);
         let reflood = reflood_set(&self.candidates, input, edit);
         // The placed generators of rebuilt candidates leave first, on their old sets.
         let rebuilt = self.candidates_of(&reflood);
@@ -895,6 +906,7 @@ impl Greedy {
         let nv = input.positions.len();
         let touched = RankBitmap::new(nv);
         let blocks = order.vertices.blocks();
+        let rank_positions = ranked_positions(&order, input);
         Greedy {
             params,
             placed: vec![false; nc],
@@ -909,6 +921,7 @@ impl Greedy {
             coverage: vec![0; nf],
             coverage_planes: CountPlanes::new(nf),
             vertex_state: vec![VertexState::default(); nv],
+            rank_positions,
             vertex_energy: vec![0.0; nv],
             coverage_energy: nf as u64,
             conformity_energy: 0.0,
@@ -1085,9 +1098,9 @@ impl Greedy {
     }
 
     /// E_f(w) after removing `removed` and adding the candidate whose view of w is `view` (None
-    /// where w is not in V₂ of an added candidate), minus E_f(w) now.
-    fn vertex_change(&self, w: u32, removed: Option<u32>, view: Option<CornerView>) -> f64 {
-        let state = &self.vertex_state[w as usize];
+    /// where w is not in V₂ of an added candidate), minus E_f(w) now; w is given by its rank.
+    fn vertex_change(&self, rank: u32, removed: Option<u32>, view: Option<CornerView>) -> f64 {
+        let state = &self.vertex_state[rank as usize];
         let list = &state.cover;
         let kept = |h: &&CornerView| Some(h.generator) != removed;
         let mut pair_sum = state.pair_sum;
@@ -1124,10 +1137,11 @@ impl Greedy {
     }
 
     /// Whether no operator can change E_f(w) unless its added generator has a corner zone at w:
-    /// no covering generator has one, and the isolation rule does not count plain coverage.
-    fn zone_free(&self, w: u32) -> bool {
+    /// no covering generator has one, and the isolation rule does not count plain coverage. w is
+    /// given by its rank.
+    fn zone_free(&self, rank: u32) -> bool {
         self.params.energy.isolation != Isolation::AllVertices
-            && self.vertex_state[w as usize].zones == 0
+            && self.vertex_state[rank as usize].zones == 0
     }
 
     /// The exact cost of a feasible operator, from the current state (read-only).
@@ -1167,7 +1181,7 @@ impl Greedy {
         if let (None, Some(a)) = (rem, add) {
             return Cost {
                 coverage,
-                conformity: self.addition_conformity(input, a),
+                conformity: self.addition_conformity(a),
             };
         }
         if let Some(a) = add {
@@ -1175,12 +1189,12 @@ impl Greedy {
             if relocation {
                 scratch.second_vertices.clear();
             }
-            for (w, view) in a.views(input, &self.order) {
+            for (r, view) in a.views(&self.rank_positions) {
                 if relocation {
-                    scratch.second_vertices.insert(w);
+                    scratch.second_vertices.insert(r);
                 }
-                if view.in_zone() || !zone_free(w) {
-                    conformity += eval(w, Some(view));
+                if view.in_zone() || !zone_free(r) {
+                    conformity += eval(r, Some(view));
                 }
             }
         }
@@ -1190,8 +1204,8 @@ impl Greedy {
             } else {
                 // Outside V₂ of the added candidate a vertex changes as in the deletion alone.
                 let second = &scratch.second_vertices;
-                self.deletion_conformity(g, r, |w, change| {
-                    if !second.contains(w) && !zone_free(w) {
+                self.deletion_conformity(g, r, |rank, change| {
+                    if !second.contains(rank) && !zone_free(rank) {
                         conformity += change;
                     }
                 });
@@ -1206,7 +1220,7 @@ impl Greedy {
     /// ΔE_f of adding the candidate with sets `a`: the sum over the blocks of V₂, in rank order,
     /// of each block's vertex changes, reusing the candidate's [`AdditionSums`] for blocks whose
     /// stamp has not moved (the result does not depend on what was reused).
-    fn addition_conformity(&self, input: &DecompositionInput<'_>, a: &CandidateSets) -> f64 {
+    fn addition_conformity(&self, a: &CandidateSets) -> f64 {
         let mut slot = self.addition_sums.0[a.id as usize]
             .lock()
             .expect("sum cache");
@@ -1215,7 +1229,7 @@ impl Greedy {
         for (i, (b, mask)) in a.vertices.blocks().enumerate() {
             let stamp = self.block_stamp[b as usize];
             if sums.stamps[i] != stamp {
-                sums.sums[i] = self.block_addition(input, a, b, mask);
+                sums.sums[i] = self.block_addition(a, b, mask);
                 sums.stamps[i] = stamp;
             }
             total += sums.sums[i];
@@ -1249,11 +1263,11 @@ impl Greedy {
             if d.stamps[i] != stamp {
                 let mut sum = 0.0;
                 for (c, bit) in changes.iter_mut().zip(Bits(mask)) {
-                    let w = self.order.vertices.element(b << 6 | bit);
-                    *c = if self.zone_free(w) {
+                    let rank = b << 6 | bit;
+                    *c = if self.zone_free(rank) {
                         0.0
                     } else {
-                        let change = self.vertex_change(w, Some(g), None);
+                        let change = self.vertex_change(rank, Some(g), None);
                         sum += change;
                         change
                     };
@@ -1262,7 +1276,7 @@ impl Greedy {
                 d.stamps[i] = stamp;
             }
             for (&c, bit) in changes.iter().zip(Bits(mask)) {
-                each(self.order.vertices.element(b << 6 | bit), c);
+                each(b << 6 | bit, c);
             }
             total += d.sums[i];
             at += changes.len();
@@ -1271,19 +1285,13 @@ impl Greedy {
     }
 
     /// Σ of the vertex changes of adding `a` over the ranks of block `b` in `mask`.
-    fn block_addition(
-        &self,
-        input: &DecompositionInput<'_>,
-        a: &CandidateSets,
-        b: u32,
-        mask: u64,
-    ) -> f64 {
+    fn block_addition(&self, a: &CandidateSets, b: u32, mask: u64) -> f64 {
         let mut sum = 0.0;
         for bit in Bits(mask) {
-            let w = self.order.vertices.element(b << 6 | bit);
-            let view = a.frame.view(a.id, input.positions[w as usize]);
-            if view.in_zone() || !self.zone_free(w) {
-                sum += self.vertex_change(w, None, Some(view));
+            let rank = b << 6 | bit;
+            let view = a.frame.view(a.id, self.rank_positions[rank as usize]);
+            if view.in_zone() || !self.zone_free(rank) {
+                sum += self.vertex_change(rank, None, Some(view));
             }
         }
         sum
@@ -1291,7 +1299,9 @@ impl Greedy {
 
     /// Σ of ⌊w⌋ over V₂ of `o` (sets `sets`), with the exact block sums of its last evaluation
     /// where they are still valid; `removed` (V₂ ranks of a generator being removed) and `floor`
-    /// (⌊w⌋ in that state) serve relocations: blocks meeting `removed` always take `floor`.
+    /// (⌊w⌋ in that state, of a vertex given by its rank) serve relocations: blocks meeting
+    /// `removed` always take `floor`. Other blocks are in the current state and read ⌊w⌋ by rank
+    /// from `add_floor`.
     fn addition_floor_sum(
         &self,
         o: u32,
@@ -1302,15 +1312,17 @@ impl Greedy {
         let slot = self.addition_sums.0[o as usize].lock().expect("sum cache");
         let mut total = 0.0;
         for (i, (b, mask)) in sets.vertices.blocks().enumerate() {
+            let meets_removed = removed.is_some_and(|r| r.word(b) & mask != 0);
             let fresh = slot
                 .as_ref()
-                .filter(|s| s.stamps[i] == self.block_stamp[b as usize])
-                .filter(|_| removed.is_none_or(|r| r.word(b) & mask == 0));
+                .filter(|s| !meets_removed && s.stamps[i] == self.block_stamp[b as usize]);
             total += match fresh {
                 Some(s) => s.sums[i],
-                None => Bits(mask)
-                    .map(|bit| floor(self.order.vertices.element(b << 6 | bit)))
-                    .sum::<f64>(),
+                None if meets_removed => Bits(mask).map(|bit| floor(b << 6 | bit)).sum::<f64>(),
+                None => {
+                    let run = &self.add_floor[(b as usize) << 6..];
+                    Bits(mask).map(|bit| run[bit as usize]).sum::<f64>()
+                }
             };
         }
         total
@@ -1342,7 +1354,7 @@ impl Greedy {
             self.candidates.list[o as usize].facet,
             scratch,
         );
-        let floor = self.addition_floor_sum(o, &sets, None, |w| self.add_floor[w as usize]);
+        let floor = self.addition_floor_sum(o, &sets, None, |_| unreachable!("no removal"));
         with_slack(self.addition_coverage(&sets) as f64 + self.params.energy.alpha * floor)
     }
 
@@ -1369,9 +1381,9 @@ impl Greedy {
         scratch.removed_vertices.clear();
         scratch.delta.resize(input.positions.len(), 0.0);
         let (removed_vertices, delta) = (&mut scratch.removed_vertices, &mut scratch.delta);
-        let conformity = self.deletion_conformity(g, &rem, |w, change| {
-            removed_vertices.insert(w);
-            delta[w as usize] = change;
+        let conformity = self.deletion_conformity(g, &rem, |rank, change| {
+            removed_vertices.insert(rank);
+            delta[rank as usize] = change;
         });
         let deletion = Cost {
             coverage,
@@ -1392,13 +1404,13 @@ impl Greedy {
                     scratch,
                 );
                 let coverage = self.replacement_coverage(&rem, &add, scratch);
-                let floor = self.addition_floor_sum(t, &add, Some(&removed_ranks), |w| {
-                    if scratch.removed_vertices.contains(w) {
-                        let state = &self.vertex_state[w as usize];
-                        let e = state.energy + scratch.delta[w as usize];
+                let floor = self.addition_floor_sum(t, &add, Some(&removed_ranks), |rank| {
+                    if scratch.removed_vertices.contains(rank) {
+                        let state = &self.vertex_state[rank as usize];
+                        let e = state.energy + scratch.delta[rank as usize];
                         addition_floor(e, state.cover.len() - 1)
                     } else {
-                        self.add_floor[w as usize]
+                        self.add_floor[rank as usize]
                     }
                 });
                 with_slack(coverage as f64 + alpha * (conformity + floor))
@@ -1555,8 +1567,8 @@ impl Greedy {
                 *v += 1;
                 self.coverage_planes.set(rank, *v - 1, *v);
             }
-            for (w, view) in sets.views(input, &self.order) {
-                let state = &mut self.vertex_state[w as usize];
+            for (rank, view) in sets.views(&self.rank_positions) {
+                let state = &mut self.vertex_state[rank as usize];
                 state.zones += view.in_zone() as u32;
                 state.pair_sum += state.cover.iter().map(|h| pair_term(&view, h)).sum::<f64>();
                 state.cover.push(view);
@@ -1589,8 +1601,8 @@ impl Greedy {
             *v -= 1;
             self.coverage_planes.set(rank, *v + 1, *v);
         }
-        for w in sets.vertex_ids(&self.order) {
-            let state = &mut self.vertex_state[w as usize];
+        for rank in sets.vertices.ranks() {
+            let state = &mut self.vertex_state[rank as usize];
             let Some(at) = state.cover.iter().position(|v| v.generator == r) else {
                 continue;
             };
@@ -1621,8 +1633,9 @@ impl Greedy {
         change.vertices.dedup();
         self.applications += 1;
         for &w in &change.vertices {
-            self.block_stamp[(self.order.vertices.rank(w) >> 6) as usize] = self.applications;
-            let state = &mut self.vertex_state[w as usize];
+            let rank = self.order.vertices.rank(w);
+            self.block_stamp[(rank >> 6) as usize] = self.applications;
+            let state = &mut self.vertex_state[rank as usize];
             let e = self.params.energy.vertex_energy_from(
                 state.cover.len(),
                 state.pair_sum,
@@ -1631,7 +1644,7 @@ impl Greedy {
             self.conformity_energy += e - state.energy;
             state.energy = e;
             self.vertex_energy[w as usize] = e;
-            self.add_floor[w as usize] = addition_floor(e, state.cover.len());
+            self.add_floor[rank as usize] = addition_floor(e, state.cover.len());
         }
     }
 
