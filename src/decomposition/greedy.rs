@@ -480,6 +480,13 @@ fn addition_floor(energy: f64, covering: usize) -> f64 {
     }
 }
 
+/// Σ of `run[bit]` over the bits of `mask`, in increasing bit order (`run` starts at a block's
+/// first rank): the one expression behind both a block's stored total and a walk, so the two agree
+/// bit for bit.
+fn block_floor_sum(run: &[f64], mask: u64) -> f64 {
+    Bits(mask).map(|bit| run[bit as usize]).sum::<f64>()
+}
+
 /// The positions of `input`'s vertices by their rank in `order`.
 fn ranked_positions(order: &MeshOrder, input: &DecompositionInput<'_>) -> Vec<DVec3> {
     (0..input.positions.len() as u32)
@@ -580,6 +587,9 @@ pub struct Greedy {
     /// o ([`Greedy::add_bound`]). Indexed by rank so that a bound's walk over a block of V₂ reads
     /// one contiguous run instead of scattered vertex records.
     add_floor: Vec<f64>,
+    /// Per block of 64 ranks that all exist, Σ ⌊w⌋ over the block (as [`block_floor_sum`] sums
+    /// it): a bound reads it for every block of V₂ that it covers whole.
+    add_floor_blocks: Vec<f64>,
     /// The vertex ranks the last application touched (V₂ of the generators it removed and added).
     touched: RankBitmap,
     /// Flood buffers of the sequential part of [`Greedy::step`], kept across calls so that small
@@ -937,6 +947,7 @@ impl Greedy {
             bounded: 0,
             fill: (0, 0),
             add_floor: vec![0.0; nv],
+            add_floor_blocks: vec![0.0; blocks],
             touched,
             scratch: FloodScratch::new(nf, nv),
             pool: ScratchPool::default(),
@@ -1319,10 +1330,8 @@ impl Greedy {
             total += match fresh {
                 Some(s) => s.sums[i],
                 None if meets_removed => Bits(mask).map(|bit| floor(b << 6 | bit)).sum::<f64>(),
-                None => {
-                    let run = &self.add_floor[(b as usize) << 6..];
-                    Bits(mask).map(|bit| run[bit as usize]).sum::<f64>()
-                }
+                None if mask == u64::MAX => self.add_floor_blocks[b as usize],
+                None => block_floor_sum(&self.add_floor[(b as usize) << 6..], mask),
             };
         }
         total
@@ -1645,6 +1654,21 @@ impl Greedy {
             state.energy = e;
             self.vertex_energy[w as usize] = e;
             self.add_floor[rank as usize] = addition_floor(e, state.cover.len());
+        }
+        let mut blocks: Vec<u32> = change
+            .vertices
+            .iter()
+            .map(|&w| self.order.vertices.rank(w) >> 6)
+            .collect();
+        blocks.sort_unstable();
+        blocks.dedup();
+        for b in blocks {
+            if let Some(run) = self
+                .add_floor
+                .get((b as usize) << 6..((b as usize) + 1) << 6)
+            {
+                self.add_floor_blocks[b as usize] = block_floor_sum(run, u64::MAX);
+            }
         }
     }
 
