@@ -14,6 +14,7 @@
 
 use crate::topology::{NO_FACET, Topology};
 use glam::DVec3;
+use rayon::prelude::*;
 
 /// Radians added to both thresholds: dot products of unit vectors are rounded, and the set must
 /// stay a superset.
@@ -36,41 +37,93 @@ pub fn metric_dirty_set(
     let eps = epsilon_deg.to_radians();
     let cos_member = (eps + MARGIN).min(std::f64::consts::PI).cos();
     let cos_path = (2.0 * eps + MARGIN).min(std::f64::consts::PI).cos();
-    let mut stamp = vec![0u32; n];
-    let mut epoch = 0u32;
-    let mut dirty = vec![false; n];
-    let mut out = Vec::new();
-    let mut stack = Vec::new();
     for normals in normal_fields {
         assert_eq!(normals.len(), n, "one normal per facet");
-        for &h in seeds {
-            if h as usize >= n {
-                continue;
+    }
+    let work: Vec<(&[DVec3], u32)> = normal_fields
+        .iter()
+        .flat_map(|&normals| {
+            seeds
+                .iter()
+                .filter(|&&h| (h as usize) < n)
+                .map(move |&h| (normals, h))
+        })
+        .collect();
+    // The floods are independent: in parallel, a chunk of seeds per work item with its own stamps
+    // (the union is a set, so the result does not depend on the split).
+    let mut out: Vec<u32> = work
+        .par_chunks(FLOODS_PER_ITEM)
+        .flat_map_iter(|chunk| {
+            let mut flood = Flood::new(n);
+            let mut out = Vec::new();
+            for &(normals, h) in chunk {
+                let nh = normals[h as usize];
+                flood.run(
+                    topology,
+                    h,
+                    |g| normals[g as usize].dot(nh) >= cos_path,
+                    |g| {
+                        if normals[g as usize].dot(nh) >= cos_member {
+                            out.push(g);
+                        }
+                        false
+                    },
+                );
             }
-            epoch += 1;
-            let nh = normals[h as usize];
-            stamp[h as usize] = epoch;
-            stack.clear();
-            stack.push(h);
-            while let Some(g) = stack.pop() {
-                if !dirty[g as usize] && normals[g as usize].dot(nh) >= cos_member {
-                    dirty[g as usize] = true;
-                    out.push(g);
-                }
-                for &k in &topology.neighbors[g as usize] {
-                    if k != NO_FACET
-                        && stamp[k as usize] != epoch
-                        && normals[k as usize].dot(nh) >= cos_path
-                    {
-                        stamp[k as usize] = epoch;
-                        stack.push(k);
-                    }
+            out
+        })
+        .collect();
+    out.sort_unstable();
+    out.dedup();
+    out
+}
+
+/// Floods per parallel work item in [`metric_dirty_set`] and [`regions_meeting`].
+const FLOODS_PER_ITEM: usize = 64;
+
+/// A depth-first edge flood with epoch stamps, reused across floods.
+struct Flood {
+    stamp: Vec<u32>,
+    epoch: u32,
+    stack: Vec<u32>,
+}
+
+impl Flood {
+    fn new(n: usize) -> Self {
+        Flood {
+            stamp: vec![0; n],
+            epoch: 0,
+            stack: Vec::new(),
+        }
+    }
+
+    /// Floods from `start` through neighbours admitted by `admit`, calling `visit` on each facet
+    /// reached (`start` included); stops, returning true, as soon as `visit` does.
+    fn run(
+        &mut self,
+        topology: &Topology,
+        start: u32,
+        admit: impl Fn(u32) -> bool,
+        mut visit: impl FnMut(u32) -> bool,
+    ) -> bool {
+        self.epoch += 1;
+        let epoch = self.epoch;
+        self.stamp[start as usize] = epoch;
+        self.stack.clear();
+        self.stack.push(start);
+        while let Some(g) = self.stack.pop() {
+            if visit(g) {
+                return true;
+            }
+            for &k in &topology.neighbors[g as usize] {
+                if k != NO_FACET && self.stamp[k as usize] != epoch && admit(k) {
+                    self.stamp[k as usize] = epoch;
+                    self.stack.push(k);
                 }
             }
         }
+        false
     }
-    out.sort_unstable();
-    out
 }
 
 /// The facets of `candidates` (typically [`metric_dirty_set`]) whose tolerance region B(f, ε)
@@ -93,35 +146,26 @@ pub fn regions_meeting(
 ) -> Vec<u32> {
     let n = topology.facet_count();
     assert!(old_normals.len() == n && new_normals.len() == n && edited.len() == n);
-    let mut stamp = vec![0u32; n];
-    let mut epoch = 0u32;
-    let mut stack = Vec::new();
-    let mut meets = |normals: &[DVec3], f: u32| {
-        epoch += 1;
-        let nf = normals[f as usize];
-        stamp[f as usize] = epoch;
-        stack.clear();
-        stack.push(f);
-        while let Some(g) = stack.pop() {
-            if edited[g as usize] {
-                return true;
-            }
-            for &k in &topology.neighbors[g as usize] {
-                if k != NO_FACET
-                    && stamp[k as usize] != epoch
-                    && normals[k as usize].dot(nf) >= cos_epsilon
-                {
-                    stamp[k as usize] = epoch;
-                    stack.push(k);
-                }
-            }
-        }
-        false
-    };
+    // Each candidate's floods are independent: in parallel, with one stamp array per work item.
     let mut out: Vec<u32> = candidates
-        .iter()
-        .copied()
-        .filter(|&f| meets(old_normals, f) || meets(new_normals, f))
+        .par_chunks(FLOODS_PER_ITEM)
+        .flat_map_iter(|chunk| {
+            let mut flood = Flood::new(n);
+            let mut meets = |normals: &[DVec3], f: u32| {
+                let nf = normals[f as usize];
+                flood.run(
+                    topology,
+                    f,
+                    |k| normals[k as usize].dot(nf) >= cos_epsilon,
+                    |g| edited[g as usize],
+                )
+            };
+            chunk
+                .iter()
+                .copied()
+                .filter(|&f| meets(old_normals, f) || meets(new_normals, f))
+                .collect::<Vec<u32>>()
+        })
         .collect();
     out.sort_unstable();
     out
