@@ -21,7 +21,7 @@ use rayon::prelude::*;
 const MARGIN: f64 = 1e-7;
 
 /// D_M for an edit whose touched facets (plus ring) are `seeds`, with one 2ε-flood per seed and per
-/// normal field, deduplicated with epoch stamps. `normal_fields` are per-facet unit normals indexed
+/// normal field (in parallel on the current rayon pool), deduplicated with epoch stamps. `normal_fields` are per-facet unit normals indexed
 /// by facet id (typically the normals before and after the edit). Returns sorted facet ids without
 /// repeats. Seeds out of range are ignored.
 ///
@@ -132,7 +132,8 @@ impl Flood {
 /// decision at every step — an unedited facet has the same normal in both, and an edited one
 /// accepted by either would be a member — so B is the same set, of unedited facets, whose corners
 /// did not move.) Uses the flood predicate of the metric itself, `n_k · n_f ≥ cos ε`.
-/// `edited[f]` marks the facets whose geometry changed; returns sorted ids.
+/// `edited[f]` marks the facets whose geometry changed; returns sorted ids. The floods run in
+/// parallel on the current rayon pool.
 ///
 /// # Panics
 /// If a slice's length differs from the topology's facet count.

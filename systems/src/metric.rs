@@ -128,14 +128,16 @@ pub fn metric_system(
         }
         let candidates = dirty.len();
         let cos_epsilon = params.metric.cos_epsilon();
-        let dirty = regions_meeting(
-            &surface.topology,
-            &old_normals,
-            &new_normals,
-            &is_edited,
-            &dirty,
-            cos_epsilon,
-        );
+        let dirty = pool.install(|| {
+            regions_meeting(
+                &surface.topology,
+                &old_normals,
+                &new_normals,
+                &is_edited,
+                &dirty,
+                cos_epsilon,
+            )
+        });
         sink.send(EngineEvent::PhaseStarted {
             phase: Phase::Metric,
             total: dirty.len(),
