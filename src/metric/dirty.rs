@@ -21,9 +21,9 @@ use rayon::prelude::*;
 const MARGIN: f64 = 1e-7;
 
 /// D_M for an edit whose touched facets (plus ring) are `seeds`, with one 2ε-flood per seed and per
-/// normal field (in parallel on the current rayon pool), deduplicated with epoch stamps. `normal_fields` are per-facet unit normals indexed
-/// by facet id (typically the normals before and after the edit). Returns sorted facet ids without
-/// repeats. Seeds out of range are ignored.
+/// normal field (in parallel on the current rayon pool), deduplicated with epoch stamps.
+/// `normal_fields` are per-facet unit normals indexed by facet id (typically the normals before and
+/// after the edit). Returns sorted facet ids without repeats. Seeds out of range are ignored.
 ///
 /// # Panics
 /// If a normal field's length differs from the topology's facet count.
@@ -55,6 +55,8 @@ pub fn metric_dirty_set(
         .par_chunks(FLOODS_PER_ITEM)
         .flat_map_iter(|chunk| {
             let mut flood = Flood::new(n);
+            // Each chunk reports a facet once, so the union holds at most one copy per chunk.
+            let mut member = vec![false; n];
             let mut out = Vec::new();
             for &(normals, h) in chunk {
                 let nh = normals[h as usize];
@@ -63,7 +65,8 @@ pub fn metric_dirty_set(
                     h,
                     |g| normals[g as usize].dot(nh) >= cos_path,
                     |g| {
-                        if normals[g as usize].dot(nh) >= cos_member {
+                        if !member[g as usize] && normals[g as usize].dot(nh) >= cos_member {
+                            member[g as usize] = true;
                             out.push(g);
                         }
                         false
