@@ -1641,8 +1641,10 @@ impl Greedy {
         change.vertices.sort_unstable();
         change.vertices.dedup();
         self.applications += 1;
+        let mut blocks: Vec<u32> = Vec::with_capacity(change.vertices.len());
         for &w in &change.vertices {
             let rank = self.order.vertices.rank(w);
+            blocks.push(rank >> 6);
             self.block_stamp[(rank >> 6) as usize] = self.applications;
             let state = &mut self.vertex_state[rank as usize];
             let e = self.params.energy.vertex_energy_from(
@@ -1655,11 +1657,6 @@ impl Greedy {
             self.vertex_energy[w as usize] = e;
             self.add_floor[rank as usize] = addition_floor(e, state.cover.len());
         }
-        let mut blocks: Vec<u32> = change
-            .vertices
-            .iter()
-            .map(|&w| self.order.vertices.rank(w) >> 6)
-            .collect();
         blocks.sort_unstable();
         blocks.dedup();
         for b in blocks {

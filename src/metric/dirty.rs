@@ -12,6 +12,7 @@
 //! The angle tests carry a small margin so that rounding in the dot products can only enlarge the
 //! set.
 
+use crate::epoch::EpochSet;
 use crate::topology::{NO_FACET, Topology};
 use glam::DVec3;
 use rayon::prelude::*;
@@ -56,7 +57,7 @@ pub fn metric_dirty_set(
         .flat_map_iter(|chunk| {
             let mut flood = Flood::new(n);
             // Each chunk reports a facet once, so the union holds at most one copy per chunk.
-            let mut member = vec![false; n];
+            let mut member = EpochSet::new(n);
             let mut out = Vec::new();
             for &(normals, h) in chunk {
                 let nh = normals[h as usize];
@@ -65,8 +66,8 @@ pub fn metric_dirty_set(
                     h,
                     |g| normals[g as usize].dot(nh) >= cos_path,
                     |g| {
-                        if !member[g as usize] && normals[g as usize].dot(nh) >= cos_member {
-                            member[g as usize] = true;
+                        if !member.contains(g) && normals[g as usize].dot(nh) >= cos_member {
+                            member.insert(g);
                             out.push(g);
                         }
                         false
@@ -84,18 +85,16 @@ pub fn metric_dirty_set(
 /// Floods per parallel work item in [`metric_dirty_set`] and [`regions_meeting`].
 const FLOODS_PER_ITEM: usize = 64;
 
-/// A depth-first edge flood with epoch stamps, reused across floods.
+/// A depth-first edge flood over an [`EpochSet`], reused across floods.
 struct Flood {
-    stamp: Vec<u32>,
-    epoch: u32,
+    seen: EpochSet,
     stack: Vec<u32>,
 }
 
 impl Flood {
     fn new(n: usize) -> Self {
         Flood {
-            stamp: vec![0; n],
-            epoch: 0,
+            seen: EpochSet::new(n),
             stack: Vec::new(),
         }
     }
@@ -109,9 +108,8 @@ impl Flood {
         admit: impl Fn(u32) -> bool,
         mut visit: impl FnMut(u32) -> bool,
     ) -> bool {
-        self.epoch += 1;
-        let epoch = self.epoch;
-        self.stamp[start as usize] = epoch;
+        self.seen.clear();
+        self.seen.insert(start);
         self.stack.clear();
         self.stack.push(start);
         while let Some(g) = self.stack.pop() {
@@ -119,8 +117,8 @@ impl Flood {
                 return true;
             }
             for &k in &topology.neighbors[g as usize] {
-                if k != NO_FACET && self.stamp[k as usize] != epoch && admit(k) {
-                    self.stamp[k as usize] = epoch;
+                if k != NO_FACET && !self.seen.contains(k) && admit(k) {
+                    self.seen.insert(k);
                     self.stack.push(k);
                 }
             }
