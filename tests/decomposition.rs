@@ -4,6 +4,7 @@
 mod common;
 
 use rectmesh::TriMesh;
+use rectmesh::decomposition::blockset::MeshOrder;
 use rectmesh::decomposition::candidates::{FloodScratch, covering_set};
 use rectmesh::decomposition::{
     Candidates, DecompositionParams, EnergyParams, Greedy, Operator, SurfaceEdit,
@@ -156,11 +157,12 @@ fn first_operator_is_the_best_addition() {
         panic!("first operator is an addition")
     };
     let mut scratch = FloodScratch::new(p.geometry.len(), p.mesh.positions.len());
+    let order = MeshOrder::of(&input);
     let (mut best, mut best_cost) = (u32::MAX, f64::INFINITY);
     for c in 0..fresh.candidates().len() as u32 {
         let facet = fresh.candidates().list[c as usize].facet;
         let mut cov = Vec::new();
-        covering_set(&input, facet, &mut scratch, &mut cov);
+        covering_set(&input, &order, facet, &mut scratch, &mut cov);
         let (ev, ef) =
             energy_from_scratch(&input, fresh.candidates(), &fresh.params().energy, &[c]);
         let cost = ev as f64 - p.geometry.len() as f64 + 0.5 * ef;
@@ -536,8 +538,9 @@ fn automatic_selection_estimates_the_covering_work() {
         let mut scratch = FloodScratch::new(input.geometry.len(), input.positions.len());
         let mut cov = Vec::new();
         let mut measured = 0usize;
+        let order = MeshOrder::of(&input);
         for f in 0..input.geometry.len() as u32 {
-            covering_set(&input, f, &mut scratch, &mut cov);
+            covering_set(&input, &order, f, &mut scratch, &mut cov);
             measured += cov.len();
         }
         let estimate = CandidateSelection::covering_work(&input);
@@ -569,6 +572,62 @@ fn automatic_selection_estimates_the_covering_work() {
         );
         let g = Greedy::new(&input, DecompositionParams::default());
         assert_eq!(g.params().candidates, CandidateSelection::All);
+    }
+}
+
+/// C(g) by the definition, flooded over the facet ids: the component of g in
+/// {h : n_h · n_g ≥ cos ε ∧ d∞(c(h), Γ_g) ≤ 1}, depth first through the edge neighbours in corner
+/// order — the reference for the flood over the rank layout.
+fn covering_set_by_id(input: &rectmesh::decomposition::DecompositionInput<'_>, g: u32) -> Vec<u32> {
+    let m = &input.metrics[g as usize];
+    let (u, v) = (m.u / m.u.length_squared(), m.v / m.v.length_squared());
+    let linf = |p: glam::DVec3| (p - m.center).dot(u).abs().max((p - m.center).dot(v).abs());
+    let ng = input.geometry[g as usize].normal;
+    let mut seen = vec![false; input.geometry.len()];
+    let (mut out, mut stack) = (Vec::new(), vec![g]);
+    seen[g as usize] = true;
+    while let Some(h) = stack.pop() {
+        out.push(h);
+        for &k in &input.topology.neighbors[h as usize] {
+            if k == rectmesh::topology::NO_FACET || seen[k as usize] {
+                continue;
+            }
+            let gk = &input.geometry[k as usize];
+            if gk.normal.dot(ng) >= input.cos_epsilon && linf(gk.centroid) <= 1.0 {
+                seen[k as usize] = true;
+                stack.push(k);
+            }
+        }
+    }
+    out
+}
+
+/// The floods over the spatial rank layout visit exactly the facets of the definition, in the
+/// same order, also after the layout's geometry is refreshed for moved vertices (ranks kept).
+#[test]
+fn rank_layout_floods_equal_the_definition() {
+    let before = prepared(shape(Shape::Torus, 14, 0.3), 15.0);
+    let mut moved = before.mesh.clone();
+    for p in moved.positions.iter_mut().step_by(7) {
+        *p *= 1.03;
+    }
+    let after = prepared(moved, 15.0);
+    let mut order = MeshOrder::of(&before.input());
+    let mut scratch = FloodScratch::new(before.geometry.len(), before.mesh.positions.len());
+    let mut cov = Vec::new();
+    for (what, p) in [("before", &before), ("after", &after)] {
+        let input = p.input();
+        order.refresh(&input);
+        let mut nontrivial = 0;
+        for g in 0..input.geometry.len() as u32 {
+            covering_set(&input, &order, g, &mut scratch, &mut cov);
+            assert_eq!(cov, covering_set_by_id(&input, g), "{what}: C({g})");
+            nontrivial += usize::from(cov.len() > 3);
+        }
+        assert!(
+            nontrivial > 0,
+            "{what}: some covering sets span several facets"
+        );
     }
 }
 
@@ -680,12 +739,13 @@ fn assert_valid_candidates(
     }
     let mut scratch = FloodScratch::new(input.geometry.len(), input.positions.len());
     let mut cov = Vec::new();
+    let order = MeshOrder::of(input);
     for (i, cand) in c.list.iter().enumerate() {
         assert_eq!(
             c.of_facet[cand.facet as usize] as usize, i,
             "{what}: candidate {i} represents its facet"
         );
-        covering_set(input, cand.facet, &mut scratch, &mut cov);
+        covering_set(input, &order, cand.facet, &mut scratch, &mut cov);
         assert_eq!(
             cand.covering_size as usize,
             cov.len(),

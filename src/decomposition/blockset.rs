@@ -102,22 +102,97 @@ impl SpatialOrder {
     }
 }
 
-/// The spatial orders of a mesh's facets (by centroid) and vertices (by position).
+/// The spatial orders of a mesh's facets (by centroid) and vertices (by position), with the
+/// data the covering floods read laid out by rank.
+///
+/// The floods of C and V₂ visit a patch of the surface; in the file's order its facets are
+/// scattered over memory (on amo.off two edge-adjacent facets are 39K ids apart at the median),
+/// in the Morton order they are mostly neighbours. The arrays here are exact copies of the
+/// geometry (and the topology relabelled by rank, in the same corner order), so a flood over them
+/// visits the same facets in the same order as one over the ids.
+///
+/// Invariant: the copies equal the geometry of the input they were last built or refreshed from
+/// ([`MeshOrder::of`], [`MeshOrder::refresh`]); the ranks themselves are only a layout, so a
+/// refresh after a vertex edit keeps them.
 #[derive(Clone, Debug, Default)]
 pub struct MeshOrder {
     /// Facets by the Morton order of their centroids.
     pub facets: SpatialOrder,
     /// Vertices by the Morton order of their positions.
     pub vertices: SpatialOrder,
+    /// n_f by facet rank.
+    pub(crate) normals: Vec<glam::DVec3>,
+    /// c(f) by facet rank.
+    pub(crate) centroids: Vec<glam::DVec3>,
+    /// Edge neighbours by facet rank, as facet ranks (`NO_FACET` kept, same corner order).
+    pub(crate) neighbors: Vec<[u32; 3]>,
+    /// Corner vertices by facet rank, as vertex ranks (same corner order).
+    pub(crate) triangles: Vec<[u32; 3]>,
+    /// Vertex positions by vertex rank.
+    pub(crate) positions: Vec<glam::DVec3>,
 }
 
 impl MeshOrder {
-    /// The orders of the decomposition's mesh.
+    /// The orders of the decomposition's mesh, with its geometry by rank.
     pub fn of(input: &crate::decomposition::DecompositionInput<'_>) -> Self {
-        MeshOrder {
-            facets: SpatialOrder::morton(input.geometry.iter().map(|g| g.centroid)),
-            vertices: SpatialOrder::morton(input.positions.iter().copied()),
-        }
+        use crate::topology::NO_FACET;
+        let facets = SpatialOrder::morton(input.geometry.iter().map(|g| g.centroid));
+        let vertices = SpatialOrder::morton(input.positions.iter().copied());
+        let neighbors = facets
+            .element
+            .iter()
+            .map(|&f| {
+                input.topology.neighbors[f as usize].map(|k| {
+                    if k == NO_FACET {
+                        NO_FACET
+                    } else {
+                        facets.rank(k)
+                    }
+                })
+            })
+            .collect();
+        let triangles = facets
+            .element
+            .iter()
+            .map(|&f| input.triangles[f as usize].map(|v| vertices.rank(v)))
+            .collect();
+        let mut order = MeshOrder {
+            facets,
+            vertices,
+            normals: Vec::new(),
+            centroids: Vec::new(),
+            neighbors,
+            triangles,
+            positions: Vec::new(),
+        };
+        order.refresh(input);
+        order
+    }
+
+    /// Copies `input`'s geometry (normals, centroids, positions) into the rank layout, keeping the
+    /// ranks: after a vertex edit, whose topology is unchanged.
+    pub fn refresh(&mut self, input: &crate::decomposition::DecompositionInput<'_>) {
+        assert_eq!(self.facets.len(), input.geometry.len(), "same facets");
+        assert_eq!(self.vertices.len(), input.positions.len(), "same vertices");
+        let by_rank = |r: &u32| &input.geometry[*r as usize];
+        self.normals = self
+            .facets
+            .element
+            .iter()
+            .map(|r| by_rank(r).normal)
+            .collect();
+        self.centroids = self
+            .facets
+            .element
+            .iter()
+            .map(|r| by_rank(r).centroid)
+            .collect();
+        self.positions = self
+            .vertices
+            .element
+            .iter()
+            .map(|&v| input.positions[v as usize])
+            .collect();
     }
 }
 
@@ -140,12 +215,16 @@ pub struct BlockBuilder {
 impl BlockBuilder {
     /// The set of the elements `ids` (repeats allowed) ranked by `order`.
     pub fn build(&mut self, order: &SpatialOrder, ids: &[u32]) -> BlockSet {
-        if self.slot.len() < order.blocks() {
-            self.slot.resize(order.blocks(), u32::MAX);
+        self.build_ranks(order.blocks(), ids.iter().map(|&id| order.rank(id)))
+    }
+
+    /// The set of the ranks `ranks` (repeats allowed), all below `64 · blocks`.
+    pub fn build_ranks(&mut self, blocks: usize, ranks: impl Iterator<Item = u32>) -> BlockSet {
+        if self.slot.len() < blocks {
+            self.slot.resize(blocks, u32::MAX);
         }
         self.pairs.clear();
-        for &id in ids {
-            let r = order.rank(id);
+        for r in ranks {
             let b = (r >> 6) as usize;
             let bit = 1u64 << (r & 63);
             match self.slot[b] {

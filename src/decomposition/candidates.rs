@@ -14,7 +14,7 @@
 //! O(N) where Σ|C| would be quadratic.
 
 use crate::components::FacetGeometry;
-use crate::decomposition::blockset::BlockBuilder;
+use crate::decomposition::blockset::{BlockBuilder, MeshOrder};
 use crate::epoch::EpochSet;
 use crate::metric::FacetMetric;
 use crate::topology::{NO_FACET, Topology};
@@ -138,41 +138,46 @@ impl LinfFrame {
     }
 }
 
-/// Grows `extent` (when tracked) by the vertices of facet `h`.
+/// Grows `extent` (when tracked) by the vertices of the facet of rank `h`.
 #[inline]
-fn grow_extent(input: &DecompositionInput<'_>, h: u32, extent: &mut Option<(DVec3, DVec3)>) {
+fn grow_extent(order: &MeshOrder, h: u32, extent: &mut Option<(DVec3, DVec3)>) {
     if let Some((lo, hi)) = extent {
-        for v in input.triangles[h as usize] {
-            let p = input.positions[v as usize];
+        for v in order.triangles[h as usize] {
+            let p = order.positions[v as usize];
             *lo = lo.min(p);
             *hi = hi.max(p);
         }
     }
 }
 
-/// C(g) into `out` (facet ids in flood order, deterministic) for the candidate of facet `g`.
-pub fn covering_set(
+/// C(g) as facet ranks of `order` into `out`, in flood order (deterministic), for the candidate
+/// of facet `g` (an id). The flood runs over `order`'s rank layout, which is what makes it fast;
+/// it visits the facets in the same order as over the ids.
+pub fn covering_ranks(
     input: &DecompositionInput<'_>,
+    order: &MeshOrder,
     g: u32,
     scratch: &mut FloodScratch,
     out: &mut Vec<u32>,
 ) {
     let m = LinfFrame::new(&input.metrics[g as usize]);
-    let ng = input.geometry[g as usize].normal;
+    let gr = order.facets.rank(g);
+    let ng = order.normals[gr as usize];
     out.clear();
     scratch.facets.clear();
-    scratch.facets.insert(g);
+    scratch.facets.insert(gr);
     scratch.stack.clear();
-    scratch.stack.push(g);
+    scratch.stack.push(gr);
     while let Some(h) = scratch.stack.pop() {
         out.push(h);
-        grow_extent(input, h, &mut scratch.extent);
-        for &k in &input.topology.neighbors[h as usize] {
+        grow_extent(order, h, &mut scratch.extent);
+        for &k in &order.neighbors[h as usize] {
             if k == NO_FACET || scratch.facets.contains(k) {
                 continue;
             }
-            let gk = &input.geometry[k as usize];
-            if gk.normal.dot(ng) >= input.cos_epsilon && m.linf(gk.centroid) <= 1.0 {
+            if order.normals[k as usize].dot(ng) >= input.cos_epsilon
+                && m.linf(order.centroids[k as usize]) <= 1.0
+            {
                 scratch.facets.insert(k);
                 scratch.stack.push(k);
             }
@@ -180,9 +185,25 @@ pub fn covering_set(
     }
 }
 
-/// V₂(g) into `out` (vertex ids in a deterministic order), given C(g) as `covering`.
-pub fn vertex_cover(
+/// C(g) into `out` as facet ids, in flood order (deterministic), for the candidate of facet `g`.
+pub fn covering_set(
     input: &DecompositionInput<'_>,
+    order: &MeshOrder,
+    g: u32,
+    scratch: &mut FloodScratch,
+    out: &mut Vec<u32>,
+) {
+    covering_ranks(input, order, g, scratch, out);
+    for h in out.iter_mut() {
+        *h = order.facets.element(*h);
+    }
+}
+
+/// V₂(g) as vertex ranks of `order` into `out` (a deterministic order), given C(g) as the facet
+/// ranks `covering` ([`covering_ranks`]).
+pub fn vertex_cover_ranks(
+    input: &DecompositionInput<'_>,
+    order: &MeshOrder,
     g: u32,
     covering: &[u32],
     scratch: &mut FloodScratch,
@@ -193,30 +214,32 @@ pub fn vertex_cover(
     out.clear();
     scratch.vertices.clear();
     for &h in covering {
-        for v in input.triangles[h as usize] {
+        for v in order.triangles[h as usize] {
             if scratch.vertices.insert(v) {
                 out.push(v);
             }
         }
     }
+    let gr = order.facets.rank(g);
     scratch.second.clear();
-    scratch.second.insert(g);
+    scratch.second.insert(gr);
     scratch.stack.clear();
-    scratch.stack.push(g);
+    scratch.stack.push(gr);
     while let Some(h) = scratch.stack.pop() {
-        grow_extent(input, h, &mut scratch.extent);
-        for v in input.triangles[h as usize] {
-            if !scratch.vertices.contains(v) && m.linf(input.positions[v as usize]) <= 2.0 {
+        grow_extent(order, h, &mut scratch.extent);
+        for v in order.triangles[h as usize] {
+            if !scratch.vertices.contains(v) && m.linf(order.positions[v as usize]) <= 2.0 {
                 scratch.vertices.insert(v);
                 out.push(v);
             }
         }
-        for &k in &input.topology.neighbors[h as usize] {
+        for &k in &order.neighbors[h as usize] {
             if k == NO_FACET || scratch.second.contains(k) {
                 continue;
             }
-            let gk = &input.geometry[k as usize];
-            if gk.normal.dot(normal) > 0.0 && m.linf(gk.centroid) <= 2.0 {
+            if order.normals[k as usize].dot(normal) > 0.0
+                && m.linf(order.centroids[k as usize]) <= 2.0
+            {
                 scratch.second.insert(k);
                 scratch.stack.push(k);
             }
@@ -316,7 +339,8 @@ fn rectangles_match(k: &FacetMetric, h: &FacetMetric, tol: f64, cos_normal: f64)
     k.normal.dot(h.normal) >= cos_normal && near(k, h) && near(h, k)
 }
 
-/// What [`Candidates::select_with`] keeps of each candidate: `keep(g, C(g), V₂(g), builder)`.
+/// What [`Candidates::select_with`] keeps of each candidate: `keep(g, C(g), V₂(g), builder)`,
+/// C(g) and V₂(g) as ranks of the [`MeshOrder`] the candidates are built with.
 pub type KeepSets<'a, T> = dyn Fn(u32, &[u32], &[u32], &mut BlockBuilder) -> T + Sync + 'a;
 
 /// One candidate generator.
@@ -356,13 +380,13 @@ impl std::fmt::Debug for Candidates {
     }
 }
 
-/// The f32 bounding box of the vertices `v2` (rounded outward) and their reach
+/// The f32 bounding box of the vertices `v2` (ranks of `order`, rounded outward) and their reach
 /// max d∞(w, Γ) in the metric `m`.
-fn v2_bounds(input: &DecompositionInput<'_>, m: &FacetMetric, v2: &[u32]) -> (Aabb, f64) {
+fn v2_bounds(order: &MeshOrder, m: &FacetMetric, v2: &[u32]) -> (Aabb, f64) {
     let (mut lo, mut hi) = (DVec3::INFINITY, DVec3::NEG_INFINITY);
     let mut reach = 0.0f64;
     for &v in v2 {
-        let p = input.positions[v as usize];
+        let p = order.positions[v as usize];
         lo = lo.min(p);
         hi = hi.max(p);
         reach = reach.max(m.linf(p));
@@ -400,8 +424,10 @@ struct FacetFlood<T> {
 
 /// The construction flood of facet `g` ([`FacetFlood`]); with `merge` false (an ε-net's kept
 /// candidate) g represents itself.
+#[allow(clippy::too_many_arguments)]
 fn flood_facet<T>(
     input: &DecompositionInput<'_>,
+    order: &MeshOrder,
     g: u32,
     merge: bool,
     scratch: &mut FloodScratch,
@@ -410,11 +436,11 @@ fn flood_facet<T>(
     keep: &KeepSets<'_, T>,
 ) -> FacetFlood<T> {
     scratch.extent = Some((DVec3::INFINITY, DVec3::NEG_INFINITY));
-    covering_set(input, g, scratch, cov);
+    covering_ranks(input, order, g, scratch, cov);
     let mine = &input.metrics[g as usize];
     let rep = if merge {
         cov.iter()
-            .copied()
+            .map(|&h| order.facets.element(h))
             .filter(|&h| input.metrics[h as usize] == *mine)
             .min()
             .unwrap_or(g)
@@ -430,8 +456,8 @@ fn flood_facet<T>(
         kept: None,
     };
     if rep == g {
-        vertex_cover(input, g, cov, scratch, verts);
-        (flood.bounds, flood.reach) = v2_bounds(input, mine, verts);
+        vertex_cover_ranks(input, order, g, cov, scratch, verts);
+        (flood.bounds, flood.reach) = v2_bounds(order, mine, verts);
         flood.size = cov.len() as u32;
         flood.kept = Some(keep(g, cov, verts, &mut scratch.blocks));
     }
@@ -453,6 +479,7 @@ fn flood_facet<T>(
 /// consecutive facets over the surface.
 fn net_pass(
     input: &DecompositionInput<'_>,
+    mesh_order: &MeshOrder,
     order: &[u32],
     represented: &mut [u32],
     tol: f64,
@@ -481,10 +508,10 @@ fn net_pass(
                     .filter(|&&f| free[f as usize] == u32::MAX)
                     .map(|&f| {
                         let mine = &input.metrics[f as usize];
-                        covering_set(input, f, &mut scratch, &mut cov);
+                        covering_ranks(input, mesh_order, f, &mut scratch, &mut cov);
                         let matches = cov
                             .iter()
-                            .copied()
+                            .map(|&h| mesh_order.facets.element(h))
                             .filter(|&h| {
                                 h != f
                                     && free[h as usize] == u32::MAX
@@ -524,6 +551,7 @@ fn net_pass(
 /// increasing facet order.
 fn net_floods<T: Send>(
     input: &DecompositionInput<'_>,
+    order: &MeshOrder,
     kept: &[u32],
     keep: &KeepSets<'_, T>,
 ) -> Vec<(u32, FacetFlood<T>)> {
@@ -536,7 +564,10 @@ fn net_floods<T: Send>(
         .map_init(
             || (FloodScratch::new(n, nv), Vec::new(), Vec::new()),
             |(scratch, cov, verts), &g| {
-                (g, flood_facet(input, g, false, scratch, cov, verts, keep))
+                (
+                    g,
+                    flood_facet(input, order, g, false, scratch, cov, verts, keep),
+                )
             },
         )
         .collect()
@@ -545,7 +576,7 @@ fn net_floods<T: Send>(
 impl Candidates {
     /// Builds the candidates that `selection` asks for.
     pub fn select(input: &DecompositionInput<'_>, selection: CandidateSelection) -> Self {
-        Candidates::select_with(input, selection, &|_, _, _, _| ()).0
+        Candidates::select_with(input, &MeshOrder::of(input), selection, &|_, _, _, _| ()).0
     }
 
     /// [`Candidates::select`], also returning `keep(g, C(g), V₂(g), builder)` for each candidate
@@ -553,16 +584,20 @@ impl Candidates {
     /// store the sets do not flood them again.
     pub fn select_with<T: Send>(
         input: &DecompositionInput<'_>,
+        order: &MeshOrder,
         selection: CandidateSelection,
         keep: &KeepSets<'_, T>,
     ) -> (Self, Vec<T>) {
         match selection.resolve(input) {
-            CandidateSelection::All | CandidateSelection::Auto => Candidates::all(input, keep),
+            CandidateSelection::All | CandidateSelection::Auto => {
+                Candidates::all(input, order, keep)
+            }
             CandidateSelection::Net {
                 metric_tolerance,
                 normal_tolerance_deg,
             } => Candidates::net(
                 input,
+                order,
                 metric_tolerance,
                 normal_tolerance_deg.to_radians().cos(),
                 keep,
@@ -575,6 +610,7 @@ impl Candidates {
     /// its candidate's: what it depends on is that flood and the two metrics.
     fn net<T: Send>(
         input: &DecompositionInput<'_>,
+        order: &MeshOrder,
         tol: f64,
         cos_normal: f64,
         keep: &KeepSets<'_, T>,
@@ -582,8 +618,8 @@ impl Candidates {
         let n = input.geometry.len();
         let mut represented = vec![u32::MAX; n];
         let all: Vec<u32> = (0..n as u32).collect();
-        let kept = net_pass(input, &all, &mut represented, tol, cos_normal);
-        let floods = net_floods(input, &kept, keep);
+        let kept = net_pass(input, order, &all, &mut represented, tol, cos_normal);
+        let floods = net_floods(input, order, &kept, keep);
         let empty = Candidates {
             list: Vec::new(),
             of_facet: vec![u32::MAX; n],
@@ -622,11 +658,15 @@ impl Candidates {
 
     /// Builds the candidates of every facet (in parallel on the current rayon pool).
     pub fn new(input: &DecompositionInput<'_>) -> Self {
-        Candidates::all(input, &|_, _, _, _| ()).0
+        Candidates::all(input, &MeshOrder::of(input), &|_, _, _, _| ()).0
     }
 
     /// [`Candidates::new`] with the `keep` of [`Candidates::select_with`].
-    fn all<T: Send>(input: &DecompositionInput<'_>, keep: &KeepSets<T>) -> (Self, Vec<T>) {
+    fn all<T: Send>(
+        input: &DecompositionInput<'_>,
+        order: &MeshOrder,
+        keep: &KeepSets<T>,
+    ) -> (Self, Vec<T>) {
         let n = input.geometry.len();
         let nv = input.positions.len();
         // Each facet's representative: the smallest facet of its covering set with a bit-identical
@@ -635,7 +675,9 @@ impl Candidates {
             .into_par_iter()
             .map_init(
                 || (FloodScratch::new(n, nv), Vec::new(), Vec::new()),
-                |(scratch, cov, verts), g| flood_facet(input, g, true, scratch, cov, verts, keep),
+                |(scratch, cov, verts), g| {
+                    flood_facet(input, order, g, true, scratch, cov, verts, keep)
+                },
             )
             .collect();
         let mut list = Vec::new();
@@ -679,6 +721,7 @@ impl Candidates {
     pub(crate) fn rebuilt<T: Send>(
         &self,
         input: &DecompositionInput<'_>,
+        order: &MeshOrder,
         selection: CandidateSelection,
         reflood: &[u32],
         keep: &KeepSets<'_, T>,
@@ -700,12 +743,13 @@ impl Candidates {
                 let cos_normal = normal_tolerance_deg.to_radians().cos();
                 let kept = net_pass(
                     input,
+                    order,
                     reflood,
                     &mut represented,
                     metric_tolerance,
                     cos_normal,
                 );
-                let floods = net_floods(input, &kept, keep);
+                let floods = net_floods(input, order, &kept, keep);
                 let reps: Vec<u32> = reflood
                     .iter()
                     .map(|&g| kept[represented[g as usize] as usize])
@@ -718,7 +762,10 @@ impl Candidates {
                     .map_init(
                         || (FloodScratch::new(n, nv), Vec::new(), Vec::new()),
                         |(scratch, cov, verts), &g| {
-                            (g, flood_facet(input, g, true, scratch, cov, verts, keep))
+                            (
+                                g,
+                                flood_facet(input, order, g, true, scratch, cov, verts, keep),
+                            )
                         },
                     )
                     .collect();

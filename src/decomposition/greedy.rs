@@ -25,7 +25,8 @@
 
 use super::blockset::{Bits, BlockBuilder, BlockSet, CountPlanes, MeshOrder, RankBitmap};
 use super::candidates::{
-    CandidateSelection, Candidates, DecompositionInput, FloodScratch, covering_set, vertex_cover,
+    CandidateSelection, Candidates, DecompositionInput, FloodScratch, covering_ranks,
+    vertex_cover_ranks,
 };
 use super::edit::{SurfaceEdit, reflood_set};
 use super::energy::{CornerFrame, CornerView, EnergyParams, Isolation, pair_term, vertex_energy};
@@ -250,15 +251,16 @@ impl CandidateSets {
     ) -> Self {
         let mut facets = std::mem::take(&mut scratch.facet_list);
         let mut vertices = std::mem::take(&mut scratch.vertex_list);
-        covering_set(input, g, scratch, &mut facets);
-        vertex_cover(input, g, &facets, scratch, &mut vertices);
+        covering_ranks(input, order, g, scratch, &mut facets);
+        vertex_cover_ranks(input, order, g, &facets, scratch, &mut vertices);
         let sets = Self::from_lists(input, order, c, g, &facets, &vertices, &mut scratch.blocks);
         scratch.facet_list = facets;
         scratch.vertex_list = vertices;
         sets
     }
 
-    /// The sets of candidate `c` (generator facet `g`) from its flooded lists C and V₂.
+    /// The sets of candidate `c` (generator facet `g`) from its flooded lists C and V₂ (ranks of
+    /// `order`).
     fn from_lists(
         input: &DecompositionInput<'_>,
         order: &MeshOrder,
@@ -270,8 +272,8 @@ impl CandidateSets {
     ) -> Self {
         CandidateSets {
             id: c,
-            facets: builder.build(&order.facets, facets),
-            vertices: builder.build(&order.vertices, vertices),
+            facets: builder.build_ranks(order.facets.blocks(), facets.iter().copied()),
+            vertices: builder.build_ranks(order.vertices.blocks(), vertices.iter().copied()),
             frame: CornerFrame::new(input, &input.metrics[g as usize]),
         }
     }
@@ -487,13 +489,6 @@ fn block_floor_sum(run: &[f64], mask: u64) -> f64 {
     Bits(mask).map(|bit| run[bit as usize]).sum::<f64>()
 }
 
-/// The positions of `input`'s vertices by their rank in `order`.
-fn ranked_positions(order: &MeshOrder, input: &DecompositionInput<'_>) -> Vec<DVec3> {
-    (0..input.positions.len() as u32)
-        .map(|r| input.positions[order.vertices.element(r) as usize])
-        .collect()
-}
-
 /// A lower bound lowered by a relative 10⁻¹⁰, which covers the rounding of the sums behind it.
 fn with_slack(bound: f64) -> f64 {
     bound - 1e-10 * (1.0 + bound.abs())
@@ -543,7 +538,8 @@ pub struct Greedy {
     /// C and V₂ of the placed generators.
     sets: Vec<Option<Arc<CandidateSets>>>,
     cache: SetCache,
-    /// The spatial orders the candidate sets are stored in.
+    /// The spatial orders the candidate sets are stored in, with the geometry by rank (refreshed
+    /// by [`Greedy::edit`]; the candidates' views read the vertex positions by rank).
     order: MeshOrder,
     /// Per candidate, the block sums of its last exact addition evaluation ([`AdditionSums`]).
     addition_sums: SumCache<AdditionSums>,
@@ -562,8 +558,6 @@ pub struct Greedy {
     /// one record per vertex, by vertex *rank* so that the walks over V₂'s blocks read
     /// neighbouring records.
     vertex_state: Vec<VertexState>,
-    /// The vertex positions by rank (refreshed by [`Greedy::edit`]), for the candidates' views.
-    rank_positions: Vec<DVec3>,
     /// E_f(w) per vertex: the same values as `vertex_state`, as a slice for the callers.
     vertex_energy: Vec<f64>,
     coverage_energy: u64,
@@ -699,7 +693,7 @@ impl Greedy {
     /// by a candidate whose C holds it and whose rectangle matches its own), not necessarily the
     /// one a fresh start would pick, which depends on the whole surface's order of rectangle areas.
     pub fn edit(&mut self, input: &DecompositionInput<'_>, edit: &SurfaceEdit) -> EditOutcome {
-        self.rank_positions = ranked_positions(&self.order, input);
+        self.order.refresh(input);
         let reflood = reflood_set(&self.candidates, input, edit);
         // The placed generators of rebuilt candidates leave first, on their old sets.
         let rebuilt = self.candidates_of(&reflood);
@@ -721,6 +715,7 @@ impl Greedy {
         let order = &self.order;
         let (candidates, remap, made) = self.candidates.rebuilt(
             input,
+            order,
             self.params.candidates,
             &reflood,
             &|g, facets, vertices, builder| {
@@ -904,10 +899,14 @@ impl Greedy {
         params.candidates = params.candidates.resolve(input);
         let order = MeshOrder::of(input);
         // The sets of every candidate, from the floods that build the candidates.
-        let (candidates, mut sets) =
-            Candidates::select_with(input, params.candidates, &|g, facets, vertices, builder| {
+        let (candidates, mut sets) = Candidates::select_with(
+            input,
+            &order,
+            params.candidates,
+            &|g, facets, vertices, builder| {
                 CandidateSets::from_lists(input, &order, u32::MAX, g, facets, vertices, builder)
-            });
+            },
+        );
         for (c, s) in sets.iter_mut().enumerate() {
             s.id = c as u32;
         }
@@ -916,7 +915,6 @@ impl Greedy {
         let nv = input.positions.len();
         let touched = RankBitmap::new(nv);
         let blocks = order.vertices.blocks();
-        let rank_positions = ranked_positions(&order, input);
         Greedy {
             params,
             placed: vec![false; nc],
@@ -931,7 +929,6 @@ impl Greedy {
             coverage: vec![0; nf],
             coverage_planes: CountPlanes::new(nf),
             vertex_state: vec![VertexState::default(); nv],
-            rank_positions,
             vertex_energy: vec![0.0; nv],
             coverage_energy: nf as u64,
             conformity_energy: 0.0,
@@ -1200,7 +1197,7 @@ impl Greedy {
             if relocation {
                 scratch.second_vertices.clear();
             }
-            for (r, view) in a.views(&self.rank_positions) {
+            for (r, view) in a.views(&self.order.positions) {
                 if relocation {
                     scratch.second_vertices.insert(r);
                 }
@@ -1300,7 +1297,7 @@ impl Greedy {
         let mut sum = 0.0;
         for bit in Bits(mask) {
             let rank = b << 6 | bit;
-            let view = a.frame.view(a.id, self.rank_positions[rank as usize]);
+            let view = a.frame.view(a.id, self.order.positions[rank as usize]);
             if view.in_zone() || !self.zone_free(rank) {
                 sum += self.vertex_change(rank, None, Some(view));
             }
@@ -1576,7 +1573,7 @@ impl Greedy {
                 *v += 1;
                 self.coverage_planes.set(rank, *v - 1, *v);
             }
-            for (rank, view) in sets.views(&self.rank_positions) {
+            for (rank, view) in sets.views(&self.order.positions) {
                 let state = &mut self.vertex_state[rank as usize];
                 state.zones += view.in_zone() as u32;
                 state.pair_sum += state.cover.iter().map(|h| pair_term(&view, h)).sum::<f64>();
@@ -1904,16 +1901,17 @@ pub fn energy_from_scratch(
     let mut coverage = vec![0u32; input.geometry.len()];
     let mut cover: Vec<Vec<(u32, u32)>> = vec![Vec::new(); input.positions.len()];
     let mut scratch = FloodScratch::new(input.geometry.len(), input.positions.len());
+    let order = MeshOrder::of(input);
     let (mut facets, mut vertices) = (Vec::new(), Vec::new());
     for &c in generators {
         let g = candidates.list[c as usize].facet;
-        covering_set(input, g, &mut scratch, &mut facets);
-        vertex_cover(input, g, &facets, &mut scratch, &mut vertices);
+        covering_ranks(input, &order, g, &mut scratch, &mut facets);
+        vertex_cover_ranks(input, &order, g, &facets, &mut scratch, &mut vertices);
         for &f in &facets {
-            coverage[f as usize] += 1;
+            coverage[order.facets.element(f) as usize] += 1;
         }
         for &w in &vertices {
-            cover[w as usize].push((c, g));
+            cover[order.vertices.element(w) as usize].push((c, g));
         }
     }
     let ev = coverage.iter().map(|&v| (v as i64 - 1).pow(2) as u64).sum();

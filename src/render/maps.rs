@@ -31,6 +31,7 @@ use super::canvas::{coverage_colour, id_colour};
 use super::raster::{FacetBuffer, rasterize};
 use super::view::{Camera, View};
 use crate::decomposition::DecompositionInput;
+use crate::decomposition::blockset::MeshOrder;
 use crate::decomposition::candidates::{FloodScratch, covering_set};
 use crate::metric::FacetMetric;
 use glam::DVec3;
@@ -313,12 +314,13 @@ pub fn srgb_to_linear(c: u8) -> f64 {
 pub fn nearest_covering_generator(input: &DecompositionInput<'_>, generators: &[u32]) -> Vec<u32> {
     let n = input.triangles.len();
     let nv = input.positions.len();
+    let order = MeshOrder::of(input);
     let sets: Vec<(u32, Vec<(u32, f64)>)> = generators
         .par_iter()
         .map_init(
             || (FloodScratch::new(n, nv), Vec::new()),
             |(scratch, cov), &g| {
-                covering_set(input, g, scratch, cov);
+                covering_set(input, &order, g, scratch, cov);
                 let m = &input.metrics[g as usize];
                 let d = cov
                     .iter()
