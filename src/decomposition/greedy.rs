@@ -482,11 +482,28 @@ fn addition_floor(energy: f64, covering: usize) -> f64 {
     }
 }
 
-/// Σ of `run[bit]` over the bits of `mask`, in increasing bit order (`run` starts at a block's
-/// first rank): the one expression behind both a block's stored total and a walk, so the two agree
-/// bit for bit.
+/// Σ of `run[bit]` over the bits of `mask` (`run` starts at a block's first rank): the one
+/// expression behind both a block's stored total and a walk, so the two agree bit for bit.
+///
+/// A dense mask over a whole block is summed in eight interleaved partial sums over all 64 slots,
+/// the slots outside the mask adding zero: one chain of dependent additions as long as the mask's
+/// population would stall on the adder's latency (it was most of a lower bound's time on amo). A
+/// sparse mask is walked bit by bit. Either way the result is a function of `(run, mask)` alone.
 fn block_floor_sum(run: &[f64], mask: u64) -> f64 {
-    Bits(mask).map(|bit| run[bit as usize]).sum::<f64>()
+    const DENSE: u32 = 12;
+    match run.get(..64) {
+        Some(run) if mask.count_ones() >= DENSE => {
+            let mut acc = [0.0f64; 8];
+            for (i, chunk) in run.chunks_exact(8).enumerate() {
+                let bits = (mask >> (8 * i)) as u8;
+                for (j, (a, &x)) in acc.iter_mut().zip(chunk).enumerate() {
+                    *a += if bits >> j & 1 != 0 { x } else { 0.0 };
+                }
+            }
+            ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]))
+        }
+        _ => Bits(mask).map(|bit| run[bit as usize]).sum::<f64>(),
+    }
 }
 
 /// A lower bound lowered by a relative 10⁻¹⁰, which covers the rounding of the sums behind it.
