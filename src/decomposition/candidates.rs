@@ -369,6 +369,8 @@ pub struct Candidates {
     /// elsewhere cannot change ([`super::edit`]). A facet an ε-net represents by another has its
     /// candidate's extent.
     pub extent: Vec<Aabb>,
+    /// The prism of each candidate in the form [`Candidates::prism_meets`] tests it.
+    prisms: Vec<Prism>,
     bvh: Bvh2,
 }
 
@@ -377,6 +379,28 @@ impl std::fmt::Debug for Candidates {
         f.debug_struct("Candidates")
             .field("count", &self.list.len())
             .finish_non_exhaustive()
+    }
+}
+
+/// The prism {p : |Γp·u|/‖u‖² ≤ r, |Γp·v|/‖v‖² ≤ r} of a candidate with reach r, as the unit
+/// axes û, v̂ and the half widths r(1 + 10⁻⁹)·‖u‖, r(1 + 10⁻⁹)·‖v‖ along them (the relative 10⁻⁹
+/// covers the rounding of the test), precomputed once per candidate.
+#[derive(Clone, Copy, Debug)]
+struct Prism {
+    center: DVec3,
+    directions: [DVec3; 2],
+    half_widths: [f64; 2],
+}
+
+impl Prism {
+    fn new(m: &FacetMetric, reach: f64) -> Self {
+        let reach = reach * (1.0 + 1e-9);
+        let (lu, lv) = (m.u.length(), m.v.length());
+        Prism {
+            center: m.center,
+            directions: [m.u / lu, m.v / lv],
+            half_widths: [reach * lu, reach * lv],
+        }
     }
 }
 
@@ -626,6 +650,7 @@ impl Candidates {
             bounds: Vec::new(),
             reach: Vec::new(),
             extent: vec![Aabb::empty(); n],
+            prisms: Vec::new(),
             bvh: Bvh2::default(),
         };
         let reps: Vec<u32> = represented.iter().map(|&k| kept[k as usize]).collect();
@@ -633,8 +658,9 @@ impl Candidates {
         (candidates, made.into_iter().map(|(_, t)| t).collect())
     }
 
-    /// The candidates with a BVH over their V₂ bounds.
+    /// The candidates with a BVH over their V₂ bounds and their prisms.
     fn assemble(
+        input: &DecompositionInput<'_>,
         list: Vec<Candidate>,
         of_facet: Vec<u32>,
         bounds: Vec<Aabb>,
@@ -646,12 +672,18 @@ impl Candidates {
             BvhBuildParams::fast_build(),
             &mut Default::default(),
         );
+        let prisms = list
+            .iter()
+            .zip(&reach)
+            .map(|(c, &r)| Prism::new(&input.metrics[c.facet as usize], r))
+            .collect();
         Candidates {
             list,
             of_facet,
             bounds,
             reach,
             extent,
+            prisms,
             bvh,
         }
     }
@@ -707,7 +739,7 @@ impl Candidates {
             .map(|&rep| index_of_facet[rep as usize])
             .collect();
         (
-            Candidates::assemble(list, of_facet, bounds, reaches, extent),
+            Candidates::assemble(input, list, of_facet, bounds, reaches, extent),
             kept,
         )
     }
@@ -857,7 +889,7 @@ impl Candidates {
             of_facet[g as usize] = index_of_facet[reps[i] as usize];
         }
         (
-            Candidates::assemble(list, of_facet, bounds, reaches, extent),
+            Candidates::assemble(input, list, of_facet, bounds, reaches, extent),
             remap,
             made,
         )
@@ -879,17 +911,15 @@ impl Candidates {
 
     /// Whether the box `b` can meet the prism of candidate `c` that holds its V₂ (separating axes
     /// u and v of its metric): a necessary condition for V₂(c) to meet anything inside `b`.
-    pub fn prism_meets(&self, input: &DecompositionInput<'_>, c: u32, b: &Aabb) -> bool {
-        let m = &input.metrics[self.list[c as usize].facet as usize];
+    pub fn prism_meets(&self, c: u32, b: &Aabb) -> bool {
+        let prism = &self.prisms[c as usize];
         let lo = DVec3::new(b.min.x as f64, b.min.y as f64, b.min.z as f64);
         let hi = DVec3::new(b.max.x as f64, b.max.y as f64, b.max.z as f64);
         let (center, half) = (0.5 * (lo + hi), 0.5 * (hi - lo));
-        let reach = self.reach[c as usize] * (1.0 + 1e-9);
-        [m.u, m.v].iter().all(|axis| {
-            let len = axis.length();
-            let dir = *axis / len;
-            let offset = (center - m.center).dot(dir).abs();
-            offset - dir.abs().dot(half) <= reach * len
+        (0..2).all(|k| {
+            let dir = prism.directions[k];
+            let offset = (center - prism.center).dot(dir).abs();
+            offset - dir.abs().dot(half) <= prism.half_widths[k]
         })
     }
 

@@ -1698,12 +1698,10 @@ impl Greedy {
             self.candidates.overlapping(&bounds, &mut hits);
             dirty.extend(hits.iter().copied().filter(|&o| {
                 o == c
-                    || (self.candidates.prism_meets(input, o, &bounds)
-                        && self.candidates.prism_meets(
-                            input,
-                            c,
-                            &self.candidates.bounds[o as usize],
-                        ))
+                    || (self.candidates.prism_meets(o, &bounds)
+                        && self
+                            .candidates
+                            .prism_meets(c, &self.candidates.bounds[o as usize]))
             }));
         }
         dirty.sort_unstable();
