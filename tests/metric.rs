@@ -255,6 +255,45 @@ fn tolerance_region(c: &Computed, f: usize, cos_eps: f64) -> Vec<usize> {
     queue
 }
 
+/// The metric corner vertices of facet `f` by their definition: C(f) is the component of f in
+/// {h ∈ B(f) : d∞(c(h), Γ) ≤ 1} (`region` is B(f)), and for each corner point Γ ± u ± v the
+/// corner vertex is the vertex of C(f)'s facets smallest in (d∞ to the corner, squared distance,
+/// id), over every such vertex.
+fn brute_force_corners(c: &Computed, f: usize, region: &[usize]) -> [u32; 4] {
+    let m = &c.metrics[f];
+    let in_region: HashSet<usize> = region.iter().copied().collect();
+    let mut covering = vec![f];
+    let mut seen = HashSet::from([f]);
+    let mut i = 0;
+    while i < covering.len() {
+        let h = covering[i];
+        i += 1;
+        for &k in &c.topology.neighbors[h] {
+            let k = k as usize;
+            if k != NO_FACET as usize
+                && in_region.contains(&k)
+                && !seen.contains(&k)
+                && m.linf(c.geometry[k].centroid) <= 1.0
+            {
+                seen.insert(k);
+                covering.push(k);
+            }
+        }
+    }
+    let vertices: HashSet<u32> = covering.iter().flat_map(|&h| c.mesh.triangles[h]).collect();
+    m.corner_points().map(|t| {
+        vertices
+            .iter()
+            .map(|&w| {
+                let p = c.mesh.positions[w as usize];
+                (m.linf_between(t, p), t.distance_squared(p), w)
+            })
+            .min_by(|a, b| a.partial_cmp(b).expect("finite"))
+            .expect("C(f) holds f")
+            .2
+    })
+}
+
 /// Whether `p` projects (along n̄) into one of the region's projected triangles.
 fn projects_into(c: &Computed, region: &[usize], m: &FacetMetric, p: DVec3) -> bool {
     let (e1, e2) = (m.u.normalize(), m.v.normalize());
@@ -296,6 +335,12 @@ fn every_shared_mesh_has_valid_rectangles() {
             );
             assert!(m.area() > 0.0 && m.u.is_finite() && m.v.is_finite());
             let region = tolerance_region(&c, f, cos_eps);
+            assert_eq!(
+                m.corners,
+                brute_force_corners(&c, f, &region),
+                "{}: facet {f}: corner vertices",
+                path.display()
+            );
             for p in rectangle_samples(m) {
                 assert!(
                     projects_into(&c, &region, m, p),

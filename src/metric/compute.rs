@@ -596,11 +596,34 @@ fn covering_set_corners(
     scratch.inner_stack.clear();
     scratch.inner_stack.push(g);
     scratch.inner_stamp[g as usize] = epoch;
+    // A facet whose vertices all lie provably farther from every corner than its best so far
+    // is skipped without examining them: with (s_c, t_c) the centroid's coordinates and ρ the
+    // facet's radius, each vertex has |s − σ| ≥ |s_c − σ| − ρ/‖u‖ and |t − τ| ≥ |t_c − τ| − ρ/‖v‖,
+    // and the rounding of the centroid's coordinates is covered by a second `tol`. Skipping only
+    // vertices that cannot win a corner changes nothing (the same total order decides).
+    let (inv_u_len, inv_v_len) = (inv_uu.sqrt() * (1.0 + 1e-9), inv_vv.sqrt() * (1.0 + 1e-9));
+    let skippable = |h: u32, best: &[(f64, f64, u32); 4]| {
+        let c = centroids[h as usize];
+        let dc = c - center;
+        let (cs, ct) = (dc.dot(u) * inv_uu, dc.dot(v) * inv_vv);
+        let rho = input.hot.radii[h as usize];
+        let tol = 2.0 * (tol0 + tol1 * (norm1(c) + 2.0 * rho));
+        let (rs, rt) = (rho * inv_u_len, rho * inv_v_len);
+        SIGNS.iter().zip(best).all(|(&(sigma, tau), b)| {
+            let lower = ((cs - sigma).abs() - rs).max((ct - tau).abs() - rt) - tol;
+            lower > b.0
+        })
+    };
     while let Some(h) = scratch.inner_stack.pop() {
         if keep_set {
             set.push(h);
         }
-        for vertex in input.hot.triangles[h as usize] {
+        let vertices = if reciprocal && skippable(h, &best) {
+            [].as_slice()
+        } else {
+            &input.hot.triangles[h as usize][..]
+        };
+        for &vertex in vertices {
             if scratch.vertex_stamp[vertex as usize] == epoch {
                 continue;
             }

@@ -47,6 +47,9 @@ pub(crate) struct Hot {
     pub(crate) triangles: Vec<[u32; 3]>,
     /// Vertex positions by vertex rank (exact copies).
     pub(crate) vertex_positions: Vec<DVec3>,
+    /// By facet rank, the largest distance from c(f) to a corner of f, rounded up by a relative
+    /// 10⁻⁹: every vertex of f lies within it of the centroid.
+    pub(crate) radii: Vec<f64>,
     /// `vertex_ids[v]`: the intake vertex id of vertex rank v.
     pub(crate) vertex_ids: Vec<u32>,
 }
@@ -106,7 +109,19 @@ impl Hot {
             })
             .collect();
         let vertex_positions = vertex_ids.iter().map(|&v| positions[v as usize]).collect();
+        let radii = perm
+            .iter()
+            .map(|&f| {
+                let c = geometry[f as usize].centroid;
+                let r = triangles[f as usize]
+                    .iter()
+                    .map(|&v| positions[v as usize].distance(c))
+                    .fold(0.0, f64::max);
+                r * (1.0 + 1e-9)
+            })
+            .collect();
         Hot {
+            radii,
             normals: perm.iter().map(|f| by_rank(f).normal).collect(),
             centroids: perm.iter().map(|f| by_rank(f).centroid).collect(),
             weights: perm
