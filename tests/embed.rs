@@ -123,3 +123,73 @@ fn params_threads_size_the_pool_when_the_host_brings_none() {
     );
     assert_eq!(world.resource::<EnginePool>().0.current_num_threads(), 3);
 }
+
+/// What a host system after the decomposition saw in each run: the facets `Changed<Coverage>`
+/// matched and the facets the run's `CoverageChanged` messages named.
+#[derive(Resource, Default, Debug)]
+struct CoverageWatch {
+    runs: Vec<(Vec<u32>, Vec<u32>)>,
+}
+
+fn watch_coverage(
+    mut watch: ResMut<CoverageWatch>,
+    changed: Query<&rectmesh::components::FacetId, Changed<rectmesh::components::Coverage>>,
+    mut messages: MessageReader<rectmesh_systems::messages::CoverageChanged>,
+) {
+    let mut seen: Vec<u32> = changed.iter().map(|f| f.0).collect();
+    seen.sort_unstable();
+    let mut named: Vec<u32> = messages.read().flat_map(|m| m.facets.clone()).collect();
+    named.sort_unstable();
+    named.dedup();
+    watch.runs.push((seen, named));
+}
+
+/// A host's change detection sees exactly the rows the engine wrote: every facet a
+/// `CoverageChanged` message names is `Changed<Coverage>` in that run, and an operator step marks
+/// its own covering sets, not the whole column.
+#[test]
+fn change_detection_marks_only_the_written_rows() {
+    let mesh = generate(
+        Shape::Torus,
+        &ShapeParams {
+            resolution: 14,
+            jitter: 0.1,
+            seed: 2,
+        },
+    );
+    let n = mesh.facet_count();
+    let mut world = World::new();
+    init_world(&mut world, Params::default());
+    load_surface(&mut world, mesh);
+    world.init_resource::<CoverageWatch>();
+    let mut schedule = Schedule::default();
+    add_systems(&mut schedule);
+    schedule.add_systems(
+        watch_coverage
+            .after(RemeshSet::Decomposition)
+            .before(RemeshSet::Meshing),
+    );
+    world.insert_resource(rectmesh_systems::DecompositionBudget(1));
+    let mut runs = 0;
+    while !done(&world) {
+        schedule.run(&mut world);
+        runs += 1;
+        assert!(runs < 10_000);
+    }
+    let watch = world.resource::<CoverageWatch>();
+    let mut partial = 0;
+    for (run, (seen, named)) in watch.runs.iter().enumerate() {
+        for f in named {
+            assert!(
+                seen.binary_search(f).is_ok(),
+                "run {run}: facet {f} named but not Changed"
+            );
+        }
+        partial += usize::from(!seen.is_empty() && seen.len() < n);
+    }
+    assert!(
+        partial > 3,
+        "single operators mark only their covering sets ({partial} of {} runs)",
+        watch.runs.len()
+    );
+}

@@ -19,7 +19,7 @@ use crate::messages::{
     AlphaChanged, ConformityChanged, CoverageChanged, GeneratorsChanged, MetricsChanged,
 };
 use crate::params::{EnginePool, Params, Stage};
-use crate::world::{Surface, assert_dense};
+use crate::world::{MarkedColumn, Surface, assert_dense};
 
 /// Operators applied between two progress events.
 const PROGRESS_SLICE: usize = 64;
@@ -130,9 +130,10 @@ pub fn decomposition_system(
     let mut chunks = facets
         .contiguous_iter_mut()
         .expect("facet components are dense");
-    let Some((ids, geometry, metrics, mut coverage)) = chunks.next() else {
+    let Some((ids, geometry, metrics, coverage)) = chunks.next() else {
         return;
     };
+    let mut coverage = MarkedColumn::new(coverage);
     assert!(
         chunks.next().is_none(),
         "dense-table invariant: facets live in one table"
@@ -150,7 +151,8 @@ pub fn decomposition_system(
     let mut vchunks = vertices
         .contiguous_iter_mut()
         .expect("vertex components are dense");
-    let (vids, mut conformity) = vchunks.next().expect("one vertex table");
+    let (vids, conformity) = vchunks.next().expect("one vertex table");
+    let mut conformity = MarkedColumn::new(conformity);
     assert_dense(vids, nv);
     let start = Instant::now();
     if rebuild && edit.is_some() && state.greedy.is_some() {
@@ -163,10 +165,10 @@ pub fn decomposition_system(
         // Mirror what the removals and re-additions changed, despawn the removed generators'
         // entities, renumber the others' candidates and spawn the re-added ones.
         for &f in &outcome.change.facets {
-            coverage[f as usize].0 = greedy.coverage()[f as usize];
+            coverage.set(f as usize, Coverage(greedy.coverage()[f as usize]));
         }
         for &w in &outcome.change.vertices {
-            conformity[w as usize].0 = greedy.vertex_energies()[w as usize];
+            conformity.set(w as usize, Conformity(greedy.vertex_energies()[w as usize]));
         }
         let mut renumbered = HashMap::with_capacity(entities.len());
         for (c, e) in entities.drain() {
@@ -219,11 +221,11 @@ pub fn decomposition_system(
         let decomposition = params.decomposition;
         let greedy = pool.install(|| Greedy::new(&input, decomposition));
         // Mirror the starting state whole: coverage, conformity and one entity per generator.
-        for (c, &v) in coverage.iter_mut().zip(greedy.coverage()) {
-            c.0 = v;
+        for (f, &v) in greedy.coverage().iter().enumerate() {
+            coverage.set(f, Coverage(v));
         }
-        for (c, &e) in conformity.iter_mut().zip(greedy.vertex_energies()) {
-            c.0 = e;
+        for (w, &e) in greedy.vertex_energies().iter().enumerate() {
+            conformity.set(w, Conformity(e));
         }
         let placed = greedy.generators();
         for &a in &placed {
@@ -297,10 +299,10 @@ pub fn decomposition_system(
 
     for change in &outcome.changes {
         for &f in &change.facets {
-            coverage[f as usize].0 = coverage_now[f as usize];
+            coverage.set(f as usize, Coverage(coverage_now[f as usize]));
         }
         for &w in &change.vertices {
-            conformity[w as usize].0 = energies[w as usize];
+            conformity.set(w as usize, Conformity(energies[w as usize]));
         }
         if let Some(r) = change.removed {
             if let Some(e) = entities.remove(&r) {

@@ -15,7 +15,7 @@ use std::time::Instant;
 use crate::events::{EngineEvent, EventSink, Phase};
 use crate::messages::{EpsilonChanged, MeshEdited, MetricsChanged, SurfaceChanged};
 use crate::params::{EnginePool, Params};
-use crate::world::{Surface, assert_dense};
+use crate::world::{MarkedColumn, Surface, assert_dense};
 use rectmesh::decomposition::SurfaceEdit;
 
 /// What the last metric computation did.
@@ -80,9 +80,10 @@ pub fn metric_system(
     let mut chunks = facets
         .contiguous_iter_mut()
         .expect("facet components are dense");
-    let Some((ids, geometry, mut metrics)) = chunks.next() else {
+    let Some((ids, geometry, metrics)) = chunks.next() else {
         return;
     };
+    let mut metrics = MarkedColumn::new(metrics);
     assert!(
         chunks.next().is_none(),
         "dense-table invariant: facets live in one table"
@@ -145,9 +146,9 @@ pub fn metric_system(
         let fresh = pool.install(|| compute_metrics_of(&input, &params.metric, &dirty));
         let mut metric_changed = Vec::new();
         for (&f, m) in dirty.iter().zip(fresh) {
-            if metrics[f as usize] != m {
+            if *metrics.get(f as usize) != m {
                 metric_changed.push(f);
-                metrics[f as usize] = m;
+                metrics.set(f as usize, m);
             }
         }
         let seconds = start.elapsed().as_secs_f64();
@@ -180,7 +181,7 @@ pub fn metric_system(
             done,
         })
     };
-    let metrics: &mut [FacetMetric] = &mut metrics;
+    let metrics: &mut [FacetMetric] = metrics.all_changed();
     let stats = pool.install(|| compute_metrics(&input, &params.metric, metrics, &progress));
     let seconds = start.elapsed().as_secs_f64();
     sink.send(EngineEvent::PhaseFinished {

@@ -15,7 +15,7 @@ use crate::events::{CancelHandle, Phase};
 use crate::meshing::MeshingState;
 use crate::messages::{AlphaChanged, BetaChanged, EpsilonChanged, MeshEdited};
 use crate::params::{Params, Stage};
-use crate::world::{Surface, assert_dense, load_surface};
+use crate::world::{MarkedColumn, Surface, assert_dense, load_surface};
 use crate::{add_systems, init_world};
 
 /// Why a session could not be created.
@@ -360,15 +360,17 @@ impl Session {
         let mut chunks = q
             .contiguous_iter_mut(&mut self.world)
             .expect("facet components are dense");
-        let (ids, mut geometry) = chunks.next().expect("one facet table");
+        let (ids, geometry) = chunks.next().expect("one facet table");
         assert_dense(ids, n);
+        let mut geometry = MarkedColumn::new(geometry);
         let mut edited = Vec::new();
         let mut touched_facets = moved_facets.iter().peekable();
-        for (f, (slot, new)) in geometry.iter_mut().zip(&new_geometry).enumerate() {
+        for (f, new) in new_geometry.iter().enumerate() {
             let touched = touched_facets.next_if(|&&m| m as usize == f).is_some();
-            if touched || *slot != *new {
-                edited.push((f as u32, slot.normal));
-                *slot = *new;
+            let old = *geometry.get(f);
+            if touched || old != *new {
+                edited.push((f as u32, old.normal));
+                geometry.set(f, *new);
             }
         }
         let changed = edited.len();

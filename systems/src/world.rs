@@ -78,3 +78,54 @@ pub fn assert_dense<I: Copy + Into<u32>>(ids: &[I], expected: usize) {
         "dense-table invariant: rows must be in id order"
     );
 }
+
+/// A component column taken as a contiguous slice, written row by row with change detection kept
+/// exact: a write marks its own row changed, not the column.
+///
+/// Writing through a `ContiguousMut` directly (`column[i] = x`) goes through `DerefMut`, which
+/// marks *every* row of the column changed, an O(N) pass per write: on amo (180K facets) the
+/// decomposition's per-operator writes spent about 7 s there. Rows written here are exactly those
+/// a host's `Changed<T>` filter then sees. (Our components keep no column summary tick, so the
+/// per-row ticks are the whole of their change detection.)
+pub struct MarkedColumn<'w, T> {
+    values: &'w mut [T],
+    ticks: bevy_ecs::change_detection::ContiguousComponentTicksMut<'w>,
+}
+
+impl<'w, T> MarkedColumn<'w, T> {
+    /// The column behind `slice`, no row marked yet.
+    pub fn new(slice: bevy_ecs::change_detection::ContiguousMut<'w, T>) -> Self {
+        let (values, ticks) =
+            bevy_ecs::change_detection::ContiguousMut::bypass_change_detection_split(slice);
+        MarkedColumn { values, ticks }
+    }
+
+    /// Row `i`.
+    pub fn get(&self, i: usize) -> &T {
+        &self.values[i]
+    }
+
+    /// Every row, all marked changed (one O(N) pass): for writing the whole column.
+    pub fn all_changed(&mut self) -> &mut [T] {
+        self.ticks.mark_all_as_changed();
+        self.values
+    }
+
+    /// Sets row `i` to `value` and marks it changed.
+    #[track_caller]
+    pub fn set(&mut self, i: usize, value: T) {
+        self.values[i] = value;
+        let now = self.ticks.this_run();
+        self.ticks.changed_mut()[i] = now;
+        let caller = std::panic::Location::caller();
+        self.ticks.changed_by_mut().map(|by| by[i] = caller);
+    }
+}
+
+impl<T> std::fmt::Debug for MarkedColumn<'_, T> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("MarkedColumn")
+            .field("rows", &self.values.len())
+            .finish_non_exhaustive()
+    }
+}
