@@ -26,7 +26,7 @@ use crate::decomposition::DecompositionState;
 use crate::events::{EngineEvent, EventSink, Phase};
 use crate::messages::{BetaChanged, GeneratorsChanged, RegionsChanged};
 use crate::params::{EnginePool, Params, Stage};
-use crate::world::{Surface, assert_dense};
+use crate::world::{MarkedColumn, Surface, assert_dense};
 
 /// The partition region of a facet (`u32::MAX` before the first partition).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Component)]
@@ -101,9 +101,10 @@ pub fn meshing_system(
     let mut chunks = facets
         .contiguous_iter_mut()
         .expect("facet components are dense");
-    let Some((ids, geometry, metrics, mut region)) = chunks.next() else {
+    let Some((ids, geometry, metrics, region)) = chunks.next() else {
         return;
     };
+    let mut region = MarkedColumn::new(region);
     assert_dense(ids, n);
     sink.send(EngineEvent::PhaseStarted {
         phase: Phase::Meshing,
@@ -141,13 +142,9 @@ pub fn meshing_system(
     let generators: Vec<u32> = greedy.generator_facets();
     let result = pool.install(|| mesh(&input, &generators, &meshing_params));
     let mut changed = Vec::new();
-    for (f, (slot, &r)) in region
-        .iter_mut()
-        .zip(&result.partition.region_of_facet)
-        .enumerate()
-    {
-        if slot.0 != r {
-            slot.0 = r;
+    for (f, &r) in result.partition.region_of_facet.iter().enumerate() {
+        if region.get(f).0 != r {
+            region.set(f, Region(r));
             changed.push(f as u32);
         }
     }
