@@ -31,20 +31,37 @@ fn host_after(mut ticks: ResMut<Ticks>) {
     ticks.after += 1;
 }
 
-fn done(world: &World) -> bool {
-    world.resource::<DecompositionState>().converged() && world.resource::<MeshingState>().is_done()
-}
-
-#[test]
-fn engine_systems_coexist_with_a_host() {
-    let mesh = generate(
+/// The test surface: a jittered torus.
+fn torus() -> rectmesh::TriMesh {
+    generate(
         Shape::Torus,
         &ShapeParams {
             resolution: 14,
             jitter: 0.1,
             seed: 2,
         },
-    );
+    )
+}
+
+fn done(world: &World) -> bool {
+    world.resource::<DecompositionState>().converged() && world.resource::<MeshingState>().is_done()
+}
+
+/// Runs `schedule` with `budget` operators per run until the engine is done; returns the runs.
+fn run_to_the_end(world: &mut World, schedule: &mut Schedule, budget: usize) -> usize {
+    world.insert_resource(rectmesh_systems::DecompositionBudget(budget));
+    let mut runs = 0;
+    while !done(world) {
+        schedule.run(world);
+        runs += 1;
+        assert!(runs < 10_000);
+    }
+    runs
+}
+
+#[test]
+fn engine_systems_coexist_with_a_host() {
+    let mesh = torus();
     let mut world = World::new();
     let particles: Vec<Particle> = (0..50)
         .map(|id| Particle {
@@ -74,13 +91,7 @@ fn engine_systems_coexist_with_a_host() {
         host_before.before(RemeshSet::Messages),
         host_after.after(RemeshSet::Meshing),
     ));
-    world.insert_resource(rectmesh_systems::DecompositionBudget(4));
-    let mut runs = 0;
-    while !done(&world) {
-        schedule.run(&mut world);
-        runs += 1;
-        assert!(runs < 10_000);
-    }
+    let runs = run_to_the_end(&mut world, &mut schedule, 4);
     let log = world
         .resource::<DecompositionState>()
         .greedy
@@ -149,14 +160,7 @@ fn watch_coverage(
 /// its own covering sets, not the whole column.
 #[test]
 fn change_detection_marks_only_the_written_rows() {
-    let mesh = generate(
-        Shape::Torus,
-        &ShapeParams {
-            resolution: 14,
-            jitter: 0.1,
-            seed: 2,
-        },
-    );
+    let mesh = torus();
     let n = mesh.facet_count();
     let mut world = World::new();
     init_world(&mut world, Params::default());
@@ -169,13 +173,7 @@ fn change_detection_marks_only_the_written_rows() {
             .after(RemeshSet::Decomposition)
             .before(RemeshSet::Meshing),
     );
-    world.insert_resource(rectmesh_systems::DecompositionBudget(1));
-    let mut runs = 0;
-    while !done(&world) {
-        schedule.run(&mut world);
-        runs += 1;
-        assert!(runs < 10_000);
-    }
+    run_to_the_end(&mut world, &mut schedule, 1);
     let watch = world.resource::<CoverageWatch>();
     let mut partial = 0;
     for (run, (seen, named)) in watch.runs.iter().enumerate() {

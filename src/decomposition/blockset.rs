@@ -96,6 +96,11 @@ impl SpatialOrder {
         self.element[r as usize]
     }
 
+    /// `value(element)` for every element, in rank order.
+    pub fn gather<T>(&self, value: impl FnMut(u32) -> T) -> Vec<T> {
+        self.element.iter().copied().map(value).collect()
+    }
+
     /// Number of 64-rank blocks.
     pub fn blocks(&self) -> usize {
         self.element.len().div_ceil(64)
@@ -138,24 +143,16 @@ impl MeshOrder {
         use crate::topology::NO_FACET;
         let facets = SpatialOrder::morton(input.geometry.iter().map(|g| g.centroid));
         let vertices = SpatialOrder::morton(input.positions.iter().copied());
-        let neighbors = facets
-            .element
-            .iter()
-            .map(|&f| {
-                input.topology.neighbors[f as usize].map(|k| {
-                    if k == NO_FACET {
-                        NO_FACET
-                    } else {
-                        facets.rank(k)
-                    }
-                })
+        let neighbors = facets.gather(|f| {
+            input.topology.neighbors[f as usize].map(|k| {
+                if k == NO_FACET {
+                    NO_FACET
+                } else {
+                    facets.rank(k)
+                }
             })
-            .collect();
-        let triangles = facets
-            .element
-            .iter()
-            .map(|&f| input.triangles[f as usize].map(|v| vertices.rank(v)))
-            .collect();
+        });
+        let triangles = facets.gather(|f| input.triangles[f as usize].map(|v| vertices.rank(v)));
         let mut order = MeshOrder {
             facets,
             vertices,
@@ -174,25 +171,9 @@ impl MeshOrder {
     pub fn refresh(&mut self, input: &crate::decomposition::DecompositionInput<'_>) {
         assert_eq!(self.facets.len(), input.geometry.len(), "same facets");
         assert_eq!(self.vertices.len(), input.positions.len(), "same vertices");
-        let by_rank = |r: &u32| &input.geometry[*r as usize];
-        self.normals = self
-            .facets
-            .element
-            .iter()
-            .map(|r| by_rank(r).normal)
-            .collect();
-        self.centroids = self
-            .facets
-            .element
-            .iter()
-            .map(|r| by_rank(r).centroid)
-            .collect();
-        self.positions = self
-            .vertices
-            .element
-            .iter()
-            .map(|&v| input.positions[v as usize])
-            .collect();
+        self.normals = self.facets.gather(|f| input.geometry[f as usize].normal);
+        self.centroids = self.facets.gather(|f| input.geometry[f as usize].centroid);
+        self.positions = self.vertices.gather(|v| input.positions[v as usize]);
     }
 }
 
