@@ -486,9 +486,10 @@ fn addition_floor(energy: f64, covering: usize) -> f64 {
 /// expression behind both a block's stored total and a walk, so the two agree bit for bit.
 ///
 /// A dense mask over a whole block is summed in eight interleaved partial sums over all 64 slots,
-/// the slots outside the mask adding zero: one chain of dependent additions as long as the mask's
-/// population would stall on the adder's latency (it was most of a lower bound's time on amo). A
-/// sparse mask is walked bit by bit. Either way the result is a function of `(run, mask)` alone.
+/// the slots outside the mask adding zero, rather than in one chain of dependent additions as long
+/// as the mask's population, which stalls on the adder's latency (it was most of a lower bound's
+/// time on amo). A sparse mask is walked bit by bit. Either way the result is a function of
+/// `(run, mask)` alone.
 fn block_floor_sum(run: &[f64], mask: u64) -> f64 {
     const DENSE: u32 = 12;
     match run.get(..64) {
