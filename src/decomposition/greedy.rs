@@ -1800,11 +1800,15 @@ impl Greedy {
             }
             if !entry.exact {
                 // A lower bound reached the top: replace it by the exact cost, together with the
-                // bounds right below it (two per thread), in parallel. Evaluating an operator
-                // early does not change which is applied: that is always the least exact cost
-                // in (key, kind, ids) order, the bounds being no greater than their costs.
+                // bounds right below it (up to sixteen per thread), in parallel. Evaluating an
+                // operator early does not change which is applied: that is always the least exact
+                // cost in (key, kind, ids) order, the bounds being no greater than their costs.
+                // Most bounds near the top must be evaluated before the next application anyway,
+                // so larger batches waste little (rocker-arm: 88.6 exact evaluations per applied
+                // operator instead of 88.4 with two per thread) and wake the pool less often
+                // (system time 1.1–1.2 s → 0.4–0.6 s, decomposition 3.2–3.7 s → 2.6–3.4 s).
                 let mut batch = vec![entry.op];
-                let wanted = 2 * rayon::current_num_threads();
+                let wanted = 16 * rayon::current_num_threads();
                 while batch.len() < wanted {
                     match self.heap.peek() {
                         Some(next) if !self.is_current(next) => {
