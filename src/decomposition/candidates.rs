@@ -490,7 +490,7 @@ fn flood_facet<T>(
     flood
 }
 
-/// The ε-net rule over `order` (facets; taken in decreasing rectangle area, then increasing
+/// The ε-net rule over `facets` (taken in decreasing rectangle area, then increasing
 /// id): a facet f with `represented[f] == u32::MAX` becomes the next kept candidate k (its index in
 /// the returned list of generator facets) and represents every such facet h of C(f) whose
 /// rectangle matches f's; other values of `represented` are left alone (facets that keep a
@@ -503,23 +503,23 @@ fn flood_facet<T>(
 /// consecutive facets over the surface.
 fn net_pass(
     input: &DecompositionInput<'_>,
-    mesh_order: &MeshOrder,
-    order: &[u32],
+    order: &MeshOrder,
+    facets: &[u32],
     represented: &mut [u32],
     tol: f64,
     cos_normal: f64,
 ) -> Vec<u32> {
     let n = input.geometry.len();
     let nv = input.positions.len();
-    let mut order = order.to_vec();
-    order.sort_by(|&a, &b| {
+    let mut facets = facets.to_vec();
+    facets.sort_by(|&a, &b| {
         let (ma, mb) = (&input.metrics[a as usize], &input.metrics[b as usize]);
         mb.area().total_cmp(&ma.area()).then(a.cmp(&b))
     });
     let mut kept: Vec<u32> = Vec::new();
     const CHUNK: usize = 512;
     let pool = std::sync::Mutex::new(Vec::new());
-    for chunk in order.chunks(CHUNK) {
+    for chunk in facets.chunks(CHUNK) {
         let free = &*represented;
         let floods: Vec<(u32, Vec<u32>)> = chunk
             .par_chunks(64)
@@ -532,10 +532,10 @@ fn net_pass(
                     .filter(|&&f| free[f as usize] == u32::MAX)
                     .map(|&f| {
                         let mine = &input.metrics[f as usize];
-                        covering_ranks(input, mesh_order, f, &mut scratch, &mut cov);
+                        covering_ranks(input, order, f, &mut scratch, &mut cov);
                         let matches = cov
                             .iter()
-                            .map(|&h| mesh_order.facets.element(h))
+                            .map(|&h| order.facets.element(h))
                             .filter(|&h| {
                                 h != f
                                     && free[h as usize] == u32::MAX

@@ -601,7 +601,8 @@ fn covering_set_corners(
     // facet's radius, each vertex has |s − σ| ≥ |s_c − σ| − ρ/‖u‖ and |t − τ| ≥ |t_c − τ| − ρ/‖v‖,
     // and the rounding of the centroid's coordinates is covered by a second `tol`. Skipping only
     // vertices that cannot win a corner changes nothing (the same total order decides).
-    let (inv_u_len, inv_v_len) = (inv_uu.sqrt() * (1.0 + 1e-9), inv_vv.sqrt() * (1.0 + 1e-9));
+    // 1/‖u‖ ≤ 1/‖v‖ = `inv_v`, each rounded up by a relative 10⁻⁹.
+    let (inv_u_len, inv_v_len) = (inv_uu.sqrt() * (1.0 + 1e-9), inv_v * (1.0 + 1e-9));
     let skippable = |h: u32, best: &[(f64, f64, u32); 4]| {
         let c = centroids[h as usize];
         let dc = c - center;
