@@ -379,3 +379,104 @@ fn tolerance_refinement_splits_straying_regions() {
     let (_, boxed) = remesh(shape(Shape::Box, 6, 0.0), 15.0);
     assert_eq!(boxed.refine.splits, 0);
 }
+
+/// After a change of the generator set, the local re-meshing re-floods only the zone around it:
+/// the result is a valid polygon mesh, every region it reports unchanged is a region of the
+/// previous partition facet for facet (with its generator and seed), the zone is a small part of
+/// the surface, and the result is close to a fresh run on the same generators. An empty change
+/// gives back the previous partition.
+#[test]
+fn local_remeshing_changes_only_the_zone() {
+    use rectmesh::meshing::partition::PartitionChange;
+    use rectmesh::meshing::remesh_after_change;
+    for (name, mesh_in) in [
+        ("torus", shape(Shape::Torus, 48, 0.2)),
+        ("ellipsoid", shape(Shape::Ellipsoid, 20, 0.1)),
+    ] {
+        let (p, before) = remesh(mesh_in, 15.0);
+        let input = p.input();
+        let n = input.geometry.len();
+        let params = MeshingParams::default();
+        let mut generators: Vec<u32> = before.partition.region_generator.clone();
+        generators.sort_unstable();
+        generators.dedup();
+        let unchanged = remesh_after_change(
+            &input,
+            &before,
+            &generators,
+            &PartitionChange::default(),
+            &params,
+        )
+        .expect("an empty zone");
+        assert_eq!(unchanged.1.zone_facets, 0, "{name}");
+        assert_eq!(
+            unchanged.0.partition.region_of_facet, before.partition.region_of_facet,
+            "{name}"
+        );
+        assert_eq!(unchanged.0.mesh, before.mesh, "{name}");
+
+        // Remove one generator and place another on a facet far from it.
+        let removed = generators[generators.len() / 3];
+        let added = (0..n as u32)
+            .find(|f| generators.binary_search(f).is_err() && f % 7 == 3)
+            .unwrap();
+        let mut changed_set: Vec<u32> = generators
+            .iter()
+            .copied()
+            .filter(|&g| g != removed)
+            .chain([added])
+            .collect();
+        changed_set.sort_unstable();
+        let change = PartitionChange {
+            generators: &[removed, added],
+            facets: &[],
+        };
+        let (after, stats) =
+            remesh_after_change(&input, &before, &changed_set, &change, &params).unwrap();
+        let what = format!("{name} after the change");
+        let fresh = mesh(&input, &changed_set, &params);
+        assert_valid(&p, &after, &what);
+        assert!(stats.zone_facets > 0, "{what}");
+        assert!(
+            stats.zone_facets * 4 < n,
+            "{what}: {} of {n} facets re-flooded",
+            stats.zone_facets
+        );
+        let regions_of = |m: &Meshing| {
+            let (offsets, ids) = m.partition.facets_by_region();
+            (0..m.partition.region_count())
+                .map(|r| {
+                    (
+                        ids[offsets[r] as usize..offsets[r + 1] as usize].to_vec(),
+                        m.partition.region_generator[r],
+                        m.partition.region_seed[r],
+                    )
+                })
+                .collect::<Vec<_>>()
+        };
+        let old_regions = regions_of(&before);
+        let new_regions = regions_of(&after);
+        let mut kept = 0;
+        for (r, region) in new_regions.iter().enumerate() {
+            if stats.changed_regions.binary_search(&(r as u32)).is_err() {
+                assert!(
+                    old_regions.contains(region),
+                    "{what}: region {r} is unchanged"
+                );
+                kept += 1;
+            }
+        }
+        assert!(kept * 2 > old_regions.len(), "{what}: {kept} regions kept");
+        // The removed generator is gone and the added one has a region.
+        assert!(
+            !after.partition.region_generator.contains(&removed),
+            "{what}"
+        );
+        assert!(after.partition.region_generator.contains(&added), "{what}");
+        let (a, b) = (after.mesh.polygons.len(), fresh.mesh.polygons.len());
+        assert!(
+            a.abs_diff(b) * 10 <= b,
+            "{what}: {a} polygons against {b} for a fresh run"
+        );
+    }
+}

@@ -14,10 +14,11 @@ pub mod refine;
 use crate::PolyMesh;
 use crate::decomposition::DecompositionInput;
 use crate::metric::FacetMetric;
+use crate::topology::NO_FACET;
 use collapse::{CollapseInput, CollapseStats, collapse_short_edges};
 use extract::{Extraction, ExtractionStats, extract};
-use partition::{Partition, PartitionParams, partition};
-use refine::{RefineParams, RefineStats, refine_to_tolerance};
+use partition::{Partition, PartitionChange, PartitionParams, partition, repartition};
+use refine::{RefineParams, RefineStats, refine_regions, refine_to_tolerance};
 
 /// Parameters of the meshing stage.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -78,6 +79,99 @@ pub fn mesh(input: &DecompositionInput<'_>, generators: &[u32], params: &Meshing
     };
     recollapse(input, &mut out, params.beta);
     out
+}
+
+/// What [`remesh_after_change`] re-did.
+#[derive(Clone, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub struct LocalRemesh {
+    /// Facets of the re-flooded zone.
+    pub zone_facets: usize,
+    /// Regions (ids of the result, increasing) whose facets differ from every region of the
+    /// previous partition: the re-partition's new or changed regions and those the refinement
+    /// split. Every other region is one of the previous partition, with its generator and seed.
+    pub changed_regions: Vec<u32>,
+    /// Regions the tolerance refinement examined (the changed ones and their neighbours).
+    pub refined_regions: usize,
+}
+
+/// The largest share of the facets [`remesh_after_change`] re-floods; above it the whole stage
+/// runs again ([`mesh`]), which then costs about as much.
+pub const MAX_ZONE_FRACTION: f64 = 0.5;
+
+/// The meshing stage after `change`, redoing only what it can affect (decision 0016): the
+/// partition is re-flooded on the zone of [`repartition`] only, and the tolerance refinement
+/// examines only the regions the re-partition changed and their edge neighbours (whose polygons
+/// share the changed corners). The extraction and the collapse run over the whole partition, as
+/// in [`mesh`]: they are linear with small constants (amo, 180K facets: 9 ms and 3 ms) and give
+/// every region far from the change the polygon it had. The partition's repair counts and the
+/// refinement's counts are those of this run. `None` when the zone exceeds
+/// [`MAX_ZONE_FRACTION`] or `previous` is not a partition of this surface: run [`mesh`].
+pub fn remesh_after_change(
+    input: &DecompositionInput<'_>,
+    previous: &Meshing,
+    generators: &[u32],
+    change: &PartitionChange<'_>,
+    params: &MeshingParams,
+) -> Option<(Meshing, LocalRemesh)> {
+    let local = repartition(
+        input,
+        &previous.partition,
+        generators,
+        change,
+        &params.partition,
+        MAX_ZONE_FRACTION,
+    )?;
+    let mut partition = local.partition;
+    let nr = partition.region_count();
+    let mut changed = vec![false; nr];
+    for &r in &local.changed_regions {
+        changed[r as usize] = true;
+    }
+    let mut examined = changed.clone();
+    for (f, &r) in partition.region_of_facet.iter().enumerate() {
+        if changed[r as usize] {
+            for &k in &input.topology.neighbors[f] {
+                if k != NO_FACET {
+                    examined[partition.region_of_facet[k as usize] as usize] = true;
+                }
+            }
+        }
+    }
+    let refined_regions = examined.iter().filter(|&&e| e).count();
+    let size = |p: &Partition| {
+        let mut size = vec![0u32; p.region_count()];
+        for &r in &p.region_of_facet {
+            size[r as usize] += 1;
+        }
+        size
+    };
+    let size_before = size(&partition);
+    let mut extraction = extract(input.positions, input.triangles, input.topology, &partition);
+    let refine = refine_regions(
+        input,
+        &mut partition,
+        &mut extraction,
+        &params.refine,
+        Some(examined),
+    );
+    // The refinement only moves facets out of the regions it splits into regions it appends.
+    let size_after = size(&partition);
+    let stats = LocalRemesh {
+        zone_facets: local.zone_facets,
+        changed_regions: (0..partition.region_count())
+            .filter(|&r| r >= nr || changed[r] || size_after[r] != size_before[r])
+            .map(|r| r as u32)
+            .collect(),
+        refined_regions,
+    };
+    let mut out = Meshing {
+        partition,
+        extraction,
+        refine,
+        ..Meshing::default()
+    };
+    recollapse(input, &mut out, params.beta);
+    Some((out, stats))
 }
 
 /// Re-runs only the short-edge collapse of `meshing` with a new β (the partition and extraction

@@ -162,8 +162,24 @@ pub fn partition(
         }
     }
     drain(input, params, Guard::Relaxed, &mut p, &mut heap);
-    // Third pass: the remaining orphans seed regions of their own.
-    for f in 0..n as u32 {
+    seed_orphans(input, params, &mut p, &mut heap, 0..n as u32);
+    if params.sliver_ratio > 0.0 && params.crease_guard {
+        absorb_slivers(input, params.sliver_ratio, &mut p, None);
+    }
+    repair_disks(input, &mut p, None);
+    p
+}
+
+/// Third pass: each facet of `facets` (in increasing id) still unassigned seeds a region of its
+/// own, flooded under the strict guard.
+fn seed_orphans(
+    input: &DecompositionInput<'_>,
+    params: &PartitionParams,
+    p: &mut Partition,
+    heap: &mut BinaryHeap<Key>,
+    facets: impl IntoIterator<Item = u32>,
+) {
+    for f in facets {
         if p.region_of_facet[f as usize] != UNASSIGNED {
             continue;
         }
@@ -172,14 +188,174 @@ pub fn partition(
         p.region_seed.push(f);
         p.region_of_facet[f as usize] = r;
         p.repairs.orphan_regions += 1;
-        push_neighbors(input, params, Guard::Strict, &mut p, &mut heap, f, r);
-        drain(input, params, Guard::Strict, &mut p, &mut heap);
+        push_neighbors(input, params, Guard::Strict, p, heap, f, r);
+        drain(input, params, Guard::Strict, p, heap);
+    }
+}
+
+/// What changed since a partition was made, for [`repartition`].
+#[derive(Clone, Copy, Debug, Default)]
+pub struct PartitionChange<'a> {
+    /// Generator facets that were added or removed, or whose metric changed (a region's metric
+    /// is its generator's, orphan regions' included).
+    pub generators: &'a [u32],
+    /// Facets whose geometry (centroid, normal, area) changed.
+    pub facets: &'a [u32],
+}
+
+/// The result of [`repartition`].
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Repartition {
+    /// The new partition.
+    pub partition: Partition,
+    /// Regions (ids of the new partition, increasing) that are new or changed. Every other region
+    /// is a region of the previous partition with the same facets, generator and seed.
+    pub changed_regions: Vec<u32>,
+    /// Facets of the re-flooded zone.
+    pub zone_facets: usize,
+}
+
+/// Re-partitions only where `change` can matter (`notes/algorithm.md` §7, decision 0016): the
+/// *core* regions of `previous` — those whose generator is in `change.generators`, those holding an
+/// added generator's facet or an edited facet — and the regions edge-adjacent to them form the
+/// zone. Its facets are reset and flooded again as [`partition`] does (strict flood from the
+/// placed generators whose facet lies in the zone, then the relaxed pass and the orphans), with
+/// every region outside the zone kept as a wall; the sliver pass may absorb only zone regions,
+/// and the disk repair checks the zone's regions and those that absorbed one. Kept regions keep
+/// their relative order and come first; the zone's regions follow.
+///
+/// The result is a valid partition (every facet in one region, every region a disk, the crease
+/// guard kept) but not always the one [`partition`] would give on the same generators: a kept
+/// region cannot grow into the zone. Returns `None`, leaving the work to [`partition`], when the
+/// zone holds more than `max_zone_fraction` of the facets. O(N) scans plus the zone's flood.
+pub fn repartition(
+    input: &DecompositionInput<'_>,
+    previous: &Partition,
+    generators: &[u32],
+    change: &PartitionChange<'_>,
+    params: &PartitionParams,
+    max_zone_fraction: f64,
+) -> Option<Repartition> {
+    let n = input.geometry.len();
+    let old = &previous.region_of_facet;
+    let nr = previous.region_count();
+    if old.len() != n || old.iter().any(|&r| r as usize >= nr) {
+        return None;
+    }
+    let mut changed: Vec<u32> = change.generators.to_vec();
+    changed.sort_unstable();
+    changed.dedup();
+    let mut core = vec![false; nr];
+    for (r, g) in previous.region_generator.iter().enumerate() {
+        core[r] = changed.binary_search(g).is_ok();
+    }
+    for &f in changed.iter().chain(change.facets) {
+        if (f as usize) < n {
+            core[old[f as usize] as usize] = true;
+        }
+    }
+    let mut zone = core.clone();
+    for (f, &r) in old.iter().enumerate() {
+        if core[r as usize] {
+            for &k in &input.topology.neighbors[f] {
+                if k != NO_FACET {
+                    zone[old[k as usize] as usize] = true;
+                }
+            }
+        }
+    }
+    let zone_facets: Vec<u32> = (0..n as u32)
+        .filter(|&f| zone[old[f as usize] as usize])
+        .collect();
+    if zone_facets.len() as f64 > max_zone_fraction * n as f64 {
+        return None;
+    }
+    // Kept regions first, in their order; the zone's facets unassigned.
+    let mut new_id = vec![UNASSIGNED; nr];
+    let mut p = Partition::default();
+    for r in 0..nr {
+        if !zone[r] {
+            new_id[r] = p.region_generator.len() as u32;
+            p.region_generator.push(previous.region_generator[r]);
+            p.region_seed.push(previous.region_seed[r]);
+        }
+    }
+    let kept = p.region_count();
+    p.region_of_facet = old.iter().map(|&r| new_id[r as usize]).collect();
+    // The placed generators whose facet lies in the zone seed its regions.
+    let mut seeds: Vec<u32> = generators
+        .iter()
+        .copied()
+        .filter(|&g| (g as usize) < n && p.region_of_facet[g as usize] == UNASSIGNED)
+        .collect();
+    seeds.sort_unstable();
+    seeds.dedup();
+    for &g in &seeds {
+        let r = p.region_generator.len() as u32;
+        p.region_generator.push(g);
+        p.region_seed.push(g);
+        p.region_of_facet[g as usize] = r;
+    }
+    let mut heap: BinaryHeap<Key> = BinaryHeap::new();
+    for r in kept as u32..p.region_count() as u32 {
+        let seed = p.region_seed[r as usize];
+        push_neighbors(input, params, Guard::Strict, &mut p, &mut heap, seed, r);
+    }
+    drain(input, params, Guard::Strict, &mut p, &mut heap);
+    if params.relaxed_pass {
+        // Every region next to a facet still unassigned may grow into it, kept ones included.
+        for &h in &zone_facets {
+            if p.region_of_facet[h as usize] != UNASSIGNED {
+                continue;
+            }
+            for &f in &input.topology.neighbors[h as usize] {
+                if f != NO_FACET && p.region_of_facet[f as usize] != UNASSIGNED {
+                    let r = p.region_of_facet[f as usize];
+                    push_neighbors(input, params, Guard::Relaxed, &mut p, &mut heap, f, r);
+                }
+            }
+        }
+        drain(input, params, Guard::Relaxed, &mut p, &mut heap);
+    }
+    seed_orphans(
+        input,
+        params,
+        &mut p,
+        &mut heap,
+        zone_facets.iter().copied(),
+    );
+    // A kept region changed if it grew (the relaxed pass or a sliver); the zone's regions are new.
+    let mut touched: Vec<bool> = (0..p.region_count()).map(|r| r >= kept).collect();
+    for &f in &zone_facets {
+        let r = p.region_of_facet[f as usize] as usize;
+        if r < kept {
+            touched[r] = true;
+        }
     }
     if params.sliver_ratio > 0.0 && params.crease_guard {
-        absorb_slivers(input, params.sliver_ratio, &mut p);
+        let candidates: Vec<bool> = (0..p.region_count()).map(|r| r >= kept).collect();
+        let (ids, grew) = absorb_slivers(input, params.sliver_ratio, &mut p, Some(&candidates));
+        let mut compacted = vec![false; p.region_count()];
+        for (r, &id) in ids.iter().enumerate() {
+            if id != UNASSIGNED {
+                compacted[id as usize] = touched[r] || grew[r];
+            }
+        }
+        touched = compacted;
     }
-    repair_disks(input, &mut p, None);
-    p
+    let suspects: Vec<u32> = (0..p.region_count() as u32)
+        .filter(|&r| touched[r as usize])
+        .collect();
+    repair_disks(input, &mut p, Some(suspects));
+    // A split keeps one half under the suspect's id and appends the other.
+    touched.resize(p.region_count(), true);
+    Some(Repartition {
+        changed_regions: (0..p.region_count() as u32)
+            .filter(|&r| touched[r as usize])
+            .collect(),
+        zone_facets: zone_facets.len(),
+        partition: p,
+    })
 }
 
 /// Absorbs sliver regions into neighbours. Regions are taken by increasing area (then id); region
@@ -190,7 +366,16 @@ pub fn partition(
 /// merged region keeps b's generator and seed and is a candidate again for larger neighbours.
 /// Region ids are then compacted in order; the disk repair that follows splits any union that is
 /// not a disk. Each region is scanned once when its turn comes (its facets and their neighbours).
-fn absorb_slivers(input: &DecompositionInput<'_>, ratio: f64, p: &mut Partition) {
+///
+/// `candidates` (by region id; `None`: every region) restricts which regions may be absorbed; any
+/// region may absorb. Returns, by region id before the compaction, its id after it
+/// ([`UNASSIGNED`] for an absorbed region) and whether it absorbed a region.
+fn absorb_slivers(
+    input: &DecompositionInput<'_>,
+    ratio: f64,
+    p: &mut Partition,
+    candidates: Option<&[bool]>,
+) -> (Vec<u32>, Vec<bool>) {
     let nr = p.region_count();
     let (offsets, ids) = p.facets_by_region();
     let mut members: Vec<Vec<u32>> = (0..nr)
@@ -200,7 +385,10 @@ fn absorb_slivers(input: &DecompositionInput<'_>, ratio: f64, p: &mut Partition)
         .iter()
         .map(|m| m.iter().map(|&f| input.geometry[f as usize].area).sum())
         .collect();
-    let mut order: Vec<u32> = (0..nr as u32).collect();
+    let mut order: Vec<u32> = (0..nr as u32)
+        .filter(|&r| candidates.is_none_or(|c| c[r as usize]))
+        .collect();
+    let mut grew = vec![false; nr];
     order.sort_by(|&a, &b| {
         area[a as usize]
             .total_cmp(&area[b as usize])
@@ -251,6 +439,7 @@ fn absorb_slivers(input: &DecompositionInput<'_>, ratio: f64, p: &mut Partition)
         members[b].extend(moved);
         area[b] += area[a];
         alive[a] = false;
+        grew[b] = true;
         p.repairs.absorbed += 1;
     }
     let mut new_id = vec![UNASSIGNED; nr];
@@ -268,6 +457,7 @@ fn absorb_slivers(input: &DecompositionInput<'_>, ratio: f64, p: &mut Partition)
     for r in p.region_of_facet.iter_mut() {
         *r = new_id[*r as usize];
     }
+    (new_id, grew)
 }
 
 /// Which crease guard a flood applies, n̄_g being the metric normal of the region's generator.

@@ -66,6 +66,7 @@ fn regions_to_split(
     partition: &Partition,
     extraction: &Extraction,
     params: &RefineParams,
+    only: Option<&[bool]>,
 ) -> Vec<(u32, u32, u32)> {
     let (offsets, ids) = partition.facets_by_region();
     let cos_eps = input.cos_epsilon;
@@ -73,7 +74,10 @@ fn regions_to_split(
     let mut out = Vec::new();
     for r in 0..partition.region_count() {
         let facets = &ids[offsets[r] as usize..offsets[r + 1] as usize];
-        if facets.len() < params.min_facets.max(2) || r >= extraction.mesh.polygons.len() {
+        if facets.len() < params.min_facets.max(2)
+            || r >= extraction.mesh.polygons.len()
+            || only.is_some_and(|m| !m[r])
+        {
             continue;
         }
         let n = extraction.mesh.newell_normal(r);
@@ -158,9 +162,22 @@ pub fn refine_to_tolerance(
     extraction: &mut Extraction,
     params: &RefineParams,
 ) -> RefineStats {
+    refine_regions(input, partition, extraction, params, None)
+}
+
+/// [`refine_to_tolerance`] restricted to the regions `only` marks (by region id; `None`: all) and
+/// the regions their splits create.
+pub fn refine_regions(
+    input: &DecompositionInput<'_>,
+    partition: &mut Partition,
+    extraction: &mut Extraction,
+    params: &RefineParams,
+    only: Option<Vec<bool>>,
+) -> RefineStats {
+    let mut only = only;
     let mut stats = RefineStats::default();
     for _ in 0..params.rounds {
-        let splits = regions_to_split(input, partition, extraction, params);
+        let splits = regions_to_split(input, partition, extraction, params, only.as_deref());
         if splits.is_empty() {
             break;
         }
@@ -173,6 +190,9 @@ pub fn refine_to_tolerance(
         let mut split_regions: Vec<u32> = splits.iter().map(|s| s.0).collect();
         split_regions.extend(regions_before as u32..partition.region_count() as u32);
         repair_disks(input, partition, Some(split_regions));
+        if let Some(mask) = only.as_mut() {
+            mask.resize(partition.region_count(), true);
+        }
         *extraction = extract(input.positions, input.triangles, input.topology, partition);
     }
     stats
