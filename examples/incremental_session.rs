@@ -5,21 +5,23 @@
 //! moves every vertex of a geodesic disc covering 1% of the sphere's area (the cap cos θ = 0.98
 //! around vertex 0) by 2% of the disc radius θ along its normal. Prints one JSON line: the facet
 //! count, |D_M| (the conservative dirty set) and the facets whose metric was recomputed (those of
-//! D_M whose tolerance region holds an edited facet), the operators the greedy re-costed (exactly or
+//! D_M whose tolerance region holds an edited facet), the facets the meshing re-partitioned (null
+//! when it ran whole), the operators the greedy re-costed (exactly or
 //! with a lower bound) and applied after the edit, the energy before the edit and the final
 //! energies of the incremental and the fresh run, and their wall times, whole and per stage.
 //!
 //! With a mesh file instead of a level, the edit moves the 1% of the vertices nearest to vertex 0
 //! by 2% of that disc's radius along their normals (the benchmark on `amo.off`).
 //!
-//! `cargo run --release -p rectmesh --example incremental_session [-- LEVEL | MESH]`
+//! `cargo run --release -p rectmesh --example incremental_session [-- LEVEL | MESH]`; with
+//! `REMESHING=whole` the meshing after the edit runs whole instead of locally.
 
 use glam::DVec3;
 use rectmesh::TriMesh;
 use rectmesh::components::VertexId;
 use rectmesh::shapes::{Shape, ShapeParams, generate};
 use rectmesh_systems::metric::MetricReport;
-use rectmesh_systems::{Params, Session};
+use rectmesh_systems::{Params, Remeshing, Session};
 use std::path::Path;
 
 #[path = "../tests/common/edits.rs"]
@@ -84,6 +86,10 @@ fn main() {
     };
     let mut params = Params::default();
     params.metric.epsilon_deg = 15.0;
+    // REMESHING=whole runs the meshing whole after the edit (the default re-partitions locally).
+    if std::env::var("REMESHING").is_ok_and(|m| m == "whole") {
+        params.remeshing = Remeshing::Whole;
+    }
 
     let start = Instant::now();
     let mut session = Session::new(mesh, params).expect("a valid mesh");
@@ -112,6 +118,7 @@ fn main() {
     let metric_seconds = report.seconds;
     let decomposition_seconds = session.decomposition().seconds - decomposition_seconds_before;
     let meshing_seconds = session.meshing().seconds;
+    let facets_repartitioned = session.meshing().local.as_ref().map(|l| l.zone_facets);
     let greedy = session.decomposition().greedy.as_ref().expect("converged");
     let operators_recosted = greedy.recosted() + greedy.bounded() - recosted_before;
     let operators_applied = greedy.log().len() - applied_before;
@@ -139,6 +146,7 @@ fn main() {
         "edited_facets": edited,
         "metric_dirty_set": report.dirty_set,
         "metric_recomputed": metric_recomputed,
+        "facets_repartitioned": facets_repartitioned,
         "operators_recosted": operators_recosted,
         "operators_applied": operators_applied,
         "operators_recosted_from_scratch": fresh.decomposition().greedy.as_ref().map(|g| g.recosted() + g.bounded()),

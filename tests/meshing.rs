@@ -467,6 +467,14 @@ fn local_remeshing_changes_only_the_zone() {
             }
         }
         assert!(kept * 2 > old_regions.len(), "{what}: {kept} regions kept");
+        // Ids are stable too: most kept regions keep their id (and their polygon's).
+        let same_id = (0..new_regions.len().min(old_regions.len()))
+            .filter(|&r| new_regions[r] == old_regions[r])
+            .count();
+        assert!(
+            same_id * 10 >= kept * 9,
+            "{what}: {same_id} of {kept} kept regions keep their id"
+        );
         // The removed generator is gone and the added one has a region.
         assert!(
             !after.partition.region_generator.contains(&removed),

@@ -400,6 +400,15 @@ fn a_local_edit_recomputes_few_metrics_exactly() {
     }
     assert_locally_optimal(&mut session);
 
+    // The meshing re-partitioned only the regions near the edit.
+    let meshing = session.meshing();
+    assert_eq!((meshing.partitions, meshing.local_partitions), (2, 1));
+    let local = meshing.local.as_ref().expect("a local re-partition");
+    assert!(
+        local.zone_facets > 0 && local.zone_facets * 4 < n,
+        "{} of {n} facets re-flooded",
+        local.zone_facets
+    );
     let result = session.result().unwrap();
     assert!(result.up_to_date);
     result.mesh.validate().unwrap();

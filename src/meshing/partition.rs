@@ -164,7 +164,8 @@ pub fn partition(
     drain(input, params, Guard::Relaxed, &mut p, &mut heap);
     seed_orphans(input, params, &mut p, &mut heap, 0..n as u32);
     if params.sliver_ratio > 0.0 && params.crease_guard {
-        absorb_slivers(input, params.sliver_ratio, &mut p, None);
+        let (alive, _) = absorb_slivers(input, params.sliver_ratio, &mut p, None);
+        compact_in_order(&mut p, &alive);
     }
     repair_disks(input, &mut p, None);
     p
@@ -222,7 +223,8 @@ pub struct Repartition {
 /// placed generators whose facet lies in the zone, then the relaxed pass and the orphans), with
 /// every region outside the zone kept as a wall; the sliver pass may absorb only zone regions,
 /// and the disk repair checks the zone's regions and those that absorbed one. Kept regions keep
-/// their relative order and come first; the zone's regions follow.
+/// their ids, except where the last regions move into the ids the zone freed (so that a region's
+/// id, and its polygon's, changes only near the change or at the end of the list).
 ///
 /// The result is a valid partition (every facet in one region, every region a disk, the crease
 /// guard kept) but not always the one [`partition`] would give on the same generators: a kept
@@ -270,18 +272,17 @@ pub fn repartition(
     if zone_facets.len() as f64 > max_zone_fraction * n as f64 {
         return None;
     }
-    // Kept regions first, in their order; the zone's facets unassigned.
-    let mut new_id = vec![UNASSIGNED; nr];
-    let mut p = Partition::default();
-    for r in 0..nr {
-        if !zone[r] {
-            new_id[r] = p.region_generator.len() as u32;
-            p.region_generator.push(previous.region_generator[r]);
-            p.region_seed.push(previous.region_seed[r]);
-        }
-    }
-    let kept = p.region_count();
-    p.region_of_facet = old.iter().map(|&r| new_id[r as usize]).collect();
+    // Kept regions keep their ids; the zone's regions are dead until the compaction, its facets
+    // unassigned, and its new regions are appended.
+    let mut p = Partition {
+        region_of_facet: old
+            .iter()
+            .map(|&r| if zone[r as usize] { UNASSIGNED } else { r })
+            .collect(),
+        region_generator: previous.region_generator.clone(),
+        region_seed: previous.region_seed.clone(),
+        repairs: PartitionRepairs::default(),
+    };
     // The placed generators whose facet lies in the zone seed its regions.
     let mut seeds: Vec<u32> = generators
         .iter()
@@ -297,7 +298,7 @@ pub fn repartition(
         p.region_of_facet[g as usize] = r;
     }
     let mut heap: BinaryHeap<Key> = BinaryHeap::new();
-    for r in kept as u32..p.region_count() as u32 {
+    for r in nr as u32..p.region_count() as u32 {
         let seed = p.region_seed[r as usize];
         push_neighbors(input, params, Guard::Strict, &mut p, &mut heap, seed, r);
     }
@@ -324,25 +325,29 @@ pub fn repartition(
         &mut heap,
         zone_facets.iter().copied(),
     );
-    // A kept region changed if it grew (the relaxed pass or a sliver); the zone's regions are new.
-    let mut touched: Vec<bool> = (0..p.region_count()).map(|r| r >= kept).collect();
+    // The new regions are touched, and a kept region that grew (the relaxed pass).
+    let mut touched: Vec<bool> = (0..p.region_count()).map(|r| r >= nr).collect();
     for &f in &zone_facets {
         let r = p.region_of_facet[f as usize] as usize;
-        if r < kept {
-            touched[r] = true;
-        }
+        touched[r] = true;
     }
+    let mut alive: Vec<bool> = (0..p.region_count()).map(|r| r >= nr || !zone[r]).collect();
     if params.sliver_ratio > 0.0 && params.crease_guard {
-        let candidates: Vec<bool> = (0..p.region_count()).map(|r| r >= kept).collect();
-        let (ids, grew) = absorb_slivers(input, params.sliver_ratio, &mut p, Some(&candidates));
-        let mut compacted = vec![false; p.region_count()];
-        for (r, &id) in ids.iter().enumerate() {
-            if id != UNASSIGNED {
-                compacted[id as usize] = touched[r] || grew[r];
-            }
+        let candidates: Vec<bool> = (0..p.region_count()).map(|r| r >= nr).collect();
+        let (kept, grew) = absorb_slivers(input, params.sliver_ratio, &mut p, Some(&candidates));
+        for r in 0..alive.len() {
+            alive[r] &= kept[r];
+            touched[r] |= grew[r];
         }
-        touched = compacted;
     }
+    let new_id = compact_filling_holes(&mut p, &alive);
+    let mut moved = vec![false; p.region_count()];
+    for (r, &id) in new_id.iter().enumerate() {
+        if id != UNASSIGNED {
+            moved[id as usize] = touched[r];
+        }
+    }
+    let mut touched = moved;
     let suspects: Vec<u32> = (0..p.region_count() as u32)
         .filter(|&r| touched[r as usize])
         .collect();
@@ -364,18 +369,17 @@ pub fn repartition(
 /// the metric normal of b's generator), so the partition's invariant — every facet of a region
 /// within ε of its generator's metric normal — still holds. A region no neighbour admits stays. The
 /// merged region keeps b's generator and seed and is a candidate again for larger neighbours.
-/// Region ids are then compacted in order; the disk repair that follows splits any union that is
-/// not a disk. Each region is scanned once when its turn comes (its facets and their neighbours).
+/// The disk repair that follows splits any union that is not a disk. Each region is scanned once when its turn comes (its facets and their neighbours).
 ///
 /// `candidates` (by region id; `None`: every region) restricts which regions may be absorbed; any
-/// region may absorb. Returns, by region id before the compaction, its id after it
-/// ([`UNASSIGNED`] for an absorbed region) and whether it absorbed a region.
+/// region may absorb. Returns, by region id, whether it is still alive (not absorbed) and whether
+/// it absorbed a region; the caller compacts the ids.
 fn absorb_slivers(
     input: &DecompositionInput<'_>,
     ratio: f64,
     p: &mut Partition,
     candidates: Option<&[bool]>,
-) -> (Vec<u32>, Vec<bool>) {
+) -> (Vec<bool>, Vec<bool>) {
     let nr = p.region_count();
     let (offsets, ids) = p.facets_by_region();
     let mut members: Vec<Vec<u32>> = (0..nr)
@@ -442,22 +446,58 @@ fn absorb_slivers(
         grew[b] = true;
         p.repairs.absorbed += 1;
     }
-    let mut new_id = vec![UNASSIGNED; nr];
+    (alive, grew)
+}
+
+/// Removes the regions `alive` does not mark (none of them may hold a facet), keeping the others
+/// in their order. Returns the new id of every old region ([`UNASSIGNED`] for a removed one).
+fn compact_in_order(p: &mut Partition, alive: &[bool]) -> Vec<u32> {
+    let mut new_id = vec![UNASSIGNED; alive.len()];
     let mut next = 0;
-    for r in 0..nr {
-        if alive[r] {
-            new_id[r] = next as u32;
-            p.region_generator[next] = p.region_generator[r];
-            p.region_seed[next] = p.region_seed[r];
-            next += 1;
+    for (r, _) in alive.iter().enumerate().filter(|e| *e.1) {
+        new_id[r] = next as u32;
+        next += 1;
+    }
+    relabel(p, &new_id, next);
+    new_id
+}
+
+/// Removes the regions `alive` does not mark (none of them may hold a facet) by moving the
+/// highest live regions into the lowest holes, so that most regions keep their id. Returns the new
+/// id of every old region ([`UNASSIGNED`] for a removed one).
+fn compact_filling_holes(p: &mut Partition, alive: &[bool]) -> Vec<u32> {
+    let mut new_id: Vec<u32> = (0..alive.len() as u32).collect();
+    let live = alive.iter().filter(|&&a| a).count();
+    let mut holes = (0..live).filter(|&r| !alive[r]);
+    for r in (live..alive.len()).filter(|&r| alive[r]) {
+        new_id[r] = holes
+            .next()
+            .expect("as many holes below as live regions above") as u32;
+    }
+    for (r, id) in new_id.iter_mut().enumerate() {
+        if !alive[r] {
+            *id = UNASSIGNED;
         }
     }
-    p.region_generator.truncate(next);
-    p.region_seed.truncate(next);
+    relabel(p, &new_id, live);
+    new_id
+}
+
+/// Gives old region `r` the id `new_id[r]` (removed when [`UNASSIGNED`]); `count` regions remain.
+fn relabel(p: &mut Partition, new_id: &[u32], count: usize) {
+    let mut generator = vec![0; count];
+    let mut seed = vec![0; count];
+    for (r, &id) in new_id.iter().enumerate() {
+        if id != UNASSIGNED {
+            generator[id as usize] = p.region_generator[r];
+            seed[id as usize] = p.region_seed[r];
+        }
+    }
+    p.region_generator = generator;
+    p.region_seed = seed;
     for r in p.region_of_facet.iter_mut() {
         *r = new_id[*r as usize];
     }
-    (new_id, grew)
 }
 
 /// Which crease guard a flood applies, n̄_g being the metric normal of the region's generator.

@@ -16,13 +16,16 @@
 //! | edit | message | recomputed |
 //! |---|---|---|
 //! | [`Session::set_beta`] | [`BetaChanged`] | the short-edge collapse only (partition and extraction kept) |
-//! | [`Session::set_alpha`] | [`AlphaChanged`] | no metric; every greedy operator re-keyed, the greedy resumes from its generators; meshing if the generators change |
+//! | [`Session::set_alpha`] | [`AlphaChanged`] | no metric; every greedy operator re-keyed, the greedy resumes from its generators; meshing, local, if the generators change |
 //! | [`Session::set_epsilon`] | [`EpsilonChanged`] | every metric; the greedy cold; meshing whole |
-//! | [`Session::move_vertices`] | [`MeshEdited`] | the metric of the dirty set D_M only (exactly equal to a whole recomputation); in the greedy ([`rectmesh::decomposition::Greedy::edit`]) only the candidates whose construction flood can have changed, their placed generators removed and re-added, and only the operators near them re-costed; meshing whole |
+//! | [`Session::move_vertices`] | [`MeshEdited`] | the metric of the dirty set D_M only (exactly equal to a whole recomputation); in the greedy ([`rectmesh::decomposition::Greedy::edit`]) only the candidates whose construction flood can have changed, their placed generators removed and re-added, and only the operators near them re-costed; meshing local: only the regions near changed generators and edited facets re-partitioned and refined (decision 0016) |
 //!
-//! Not incremental yet: re-flooding only the affected partition regions (`notes/algorithm.md`
-//! §7). With a candidate ε-net the greedy's edit re-runs the net rule over the freed facets only,
-//! which gives a valid net, not always the one a fresh start would pick.
+//! A local re-partition (after α and vertex edits) keeps every region away from the change as it
+//! was — its facets, generator and seed — so it is not always the partition a fresh run on the
+//! same generators would give; the whole stage runs instead after an ε edit, a new surface, or
+//! when the zone exceeds half the surface. With a candidate ε-net the greedy's edit re-runs the
+//! net rule over the freed facets only, which gives a valid net, not always the one a fresh start
+//! would pick.
 
 pub mod decomposition;
 pub mod events;
@@ -42,7 +45,7 @@ pub use messages::{
     AlphaChanged, BetaChanged, ConformityChanged, CoverageChanged, EpsilonChanged,
     GeneratorsChanged, MeshEdited, MetricsChanged, RegionsChanged, SurfaceChanged,
 };
-pub use params::{EnginePool, Params, Stage};
+pub use params::{EnginePool, Params, Remeshing, Stage};
 #[cfg(feature = "bevy_app")]
 pub use plugin::RemeshPlugin;
 pub use session::{Budget, SLICE, Session, SessionError, SessionResult, StepReport};

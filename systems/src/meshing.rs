@@ -8,24 +8,34 @@
 //! [`MeshingState::meshing`] until the new one replaces it.
 //!
 //! After a β edit ([`BetaChanged`]) only the collapse re-runs, on the kept partition and extraction
-//! ([`MeshingState::collapses`] counts these). Otherwise — after every other edit too — the
-//! partition is recomputed over the whole surface (≈ N log N; the whole meshing stage takes
-//! 0.4 s on amo's 180K facets), so it equals a fresh run on the same generators bit for bit;
-//! re-flooding only the regions of changed generators (`notes/algorithm.md` §7) is not built
-//! (decision 0013 says why and how it could be done exactly).
+//! ([`MeshingState::collapses`] counts these). After a change of the generator set or a vertex
+//! edit ([`MeshEdited`]) only the affected regions are re-partitioned
+//! ([`rectmesh::meshing::remesh_after_change`], decision 0016): the regions of the generators
+//! that were added, removed or whose metric changed, those holding an edited facet, and their
+//! neighbours are flooded again with the other regions as walls, and only the changed regions
+//! and their neighbours are refined ([`MeshingState::local_partitions`] counts these, and
+//! [`MeshingState::local`] says what the latest one did). Regions away from the change keep
+//! their facets, generator and seed. The first meshing, a new surface ([`SurfaceChanged`]), an ε
+//! edit ([`EpsilonChanged`]), a change of the partition or refinement parameters, or a zone over
+//! half the surface run the whole stage, which equals a fresh run on the same generators.
 //! [`EngineEvent::ResultReady`] follows every new result.
 
 use bevy_ecs::prelude::*;
 use rectmesh::components::{FacetGeometry, FacetId};
 use rectmesh::decomposition::DecompositionInput;
-use rectmesh::meshing::{Meshing, mesh, recollapse};
+use rectmesh::meshing::partition::PartitionChange;
+use rectmesh::meshing::{
+    LocalRemesh, Meshing, MeshingParams, mesh, recollapse, remesh_after_change,
+};
 use rectmesh::metric::FacetMetric;
 use std::time::Instant;
 
 use crate::decomposition::DecompositionState;
 use crate::events::{EngineEvent, EventSink, Phase};
-use crate::messages::{BetaChanged, GeneratorsChanged, RegionsChanged};
-use crate::params::{EnginePool, Params, Stage};
+use crate::messages::{
+    BetaChanged, EpsilonChanged, GeneratorsChanged, MeshEdited, RegionsChanged, SurfaceChanged,
+};
+use crate::params::{EnginePool, Params, Remeshing, Stage};
 use crate::world::{MarkedColumn, Surface, assert_dense};
 
 /// The partition region of a facet (`u32::MAX` before the first partition).
@@ -57,6 +67,75 @@ pub struct MeshingState {
     pub partitions: usize,
     /// Collapse-only runs (after a β edit) so far.
     pub collapses: usize,
+    /// Of [`MeshingState::partitions`], those that re-partitioned only the affected regions.
+    pub local_partitions: usize,
+    /// What the latest local re-partition did (`None` when the latest ran whole).
+    pub local: Option<LocalRemesh>,
+    /// What [`MeshingState::meshing`] was made from, for the next local re-partition.
+    basis: Option<Basis>,
+    /// Facets whose geometry changed since [`MeshingState::meshing`] was made.
+    edited: Vec<u32>,
+    /// The next meshing must run whole (a new surface or a new ε).
+    whole: bool,
+}
+
+/// What a result was made from: the placed generators and the metric of every generator the
+/// partition used (placed or orphan seed), sorted by facet; and the parameters.
+#[derive(Debug)]
+struct Basis {
+    placed: Vec<u32>,
+    metrics: Vec<(u32, FacetMetric)>,
+    params: MeshingParams,
+}
+
+impl Basis {
+    fn new(
+        meshing: &Meshing,
+        placed: &[u32],
+        metrics: &[FacetMetric],
+        params: MeshingParams,
+    ) -> Self {
+        let mut facets: Vec<u32> = placed
+            .iter()
+            .chain(&meshing.partition.region_generator)
+            .copied()
+            .collect();
+        facets.sort_unstable();
+        facets.dedup();
+        Basis {
+            placed: placed.to_vec(),
+            metrics: facets.iter().map(|&g| (g, metrics[g as usize])).collect(),
+            params,
+        }
+    }
+
+    /// The generators added or removed since, and those whose metric changed.
+    fn changed(&self, placed: &[u32], metrics: &[FacetMetric]) -> Vec<u32> {
+        let mut out: Vec<u32> = placed
+            .iter()
+            .filter(|g| self.placed.binary_search(g).is_err())
+            .chain(
+                self.placed
+                    .iter()
+                    .filter(|g| placed.binary_search(g).is_err()),
+            )
+            .copied()
+            .collect();
+        out.extend(
+            self.metrics
+                .iter()
+                .filter(|(g, m)| metrics.get(*g as usize) != Some(m))
+                .map(|e| e.0),
+        );
+        out.sort_unstable();
+        out.dedup();
+        out
+    }
+
+    /// Whether a result made with `params` could differ from this one by more than β.
+    fn same_params(&self, params: &MeshingParams) -> bool {
+        self.params.partition == params.partition && self.params.refine == params.refine
+    }
 }
 
 impl MeshingState {
@@ -71,6 +150,9 @@ impl MeshingState {
 pub fn meshing_system(
     mut generators_changed: MessageReader<GeneratorsChanged>,
     mut beta_changed: MessageReader<BetaChanged>,
+    mut mesh_edited: MessageReader<MeshEdited>,
+    mut surface_changed: MessageReader<SurfaceChanged>,
+    mut epsilon_changed: MessageReader<EpsilonChanged>,
     surface: Option<Res<Surface>>,
     params: Res<Params>,
     pool: Res<EnginePool>,
@@ -88,6 +170,15 @@ pub fn meshing_system(
         state.recollapse = true;
     }
     beta_changed.clear();
+    for edit in mesh_edited.read() {
+        state.stale = true;
+        state.edited.extend(edit.facets.iter().map(|e| e.0));
+    }
+    if !surface_changed.is_empty() || !epsilon_changed.is_empty() {
+        state.whole = true;
+    }
+    surface_changed.clear();
+    epsilon_changed.clear();
     if params.until < Stage::Partition || !decomposition.converged() {
         return;
     }
@@ -139,8 +230,42 @@ pub fn meshing_system(
         sink.send(EngineEvent::ResultReady { polygons });
         return;
     }
-    let generators: Vec<u32> = greedy.generator_facets();
-    let result = pool.install(|| mesh(&input, &generators, &meshing_params));
+    let mut generators: Vec<u32> = greedy.generator_facets();
+    generators.sort_unstable();
+    generators.dedup();
+    let local = match (&state.meshing, &state.basis) {
+        (Some(previous), Some(basis))
+            if params.remeshing == Remeshing::Local
+                && !state.whole
+                && basis.same_params(&meshing_params) =>
+        {
+            let changed = basis.changed(&generators, metrics);
+            state.edited.sort_unstable();
+            state.edited.dedup();
+            let change = PartitionChange {
+                generators: &changed,
+                facets: &state.edited,
+            };
+            pool.install(|| {
+                remesh_after_change(&input, previous, &generators, &change, &meshing_params)
+            })
+        }
+        _ => None,
+    };
+    let result = match local {
+        Some((result, stats)) => {
+            state.local_partitions += 1;
+            state.local = Some(stats);
+            result
+        }
+        None => {
+            state.local = None;
+            pool.install(|| mesh(&input, &generators, &meshing_params))
+        }
+    };
+    state.basis = Some(Basis::new(&result, &generators, metrics, meshing_params));
+    state.edited.clear();
+    state.whole = false;
     let mut changed = Vec::new();
     for (f, &r) in result.partition.region_of_facet.iter().enumerate() {
         if region.get(f).0 != r {

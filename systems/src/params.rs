@@ -23,6 +23,20 @@ pub struct Params {
     pub meshing: MeshingParams,
     /// The last stage to run.
     pub until: Stage,
+    /// How the meshing stage redoes its work after a change of the generators or an edit.
+    pub remeshing: Remeshing,
+}
+
+/// How the meshing stage redoes its work after a change (decision 0016).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Remeshing {
+    /// Re-partition and refine only the regions near the change
+    /// ([`rectmesh::meshing::remesh_after_change`]); regions away from it keep their facets,
+    /// generator and seed.
+    #[default]
+    Local,
+    /// Run the whole stage again: the result equals a fresh run on the same generators.
+    Whole,
 }
 
 /// The stages of the pipeline, in order.

@@ -305,8 +305,9 @@ impl Session {
     /// of two, on which the exact normal sums' rounding depends, and then the greedy restarts cold
     /// — the greedy takes the edit incrementally
     /// ([`rectmesh::decomposition::Greedy::edit`]: only the candidates whose flood can have
-    /// changed are rebuilt and only the operators near them re-costed), and the meshing re-runs
-    /// whole. The previous result stays readable through [`Session::result`] until the new one
+    /// changed are rebuilt and only the operators near them re-costed), and the meshing
+    /// re-partitions and refines only the regions near the changed generators and the edited
+    /// facets ([`rectmesh::meshing::remesh_after_change`]). The previous result stays readable through [`Session::result`] until the new one
     /// replaces it. The topology is unchanged.
     ///
     /// Every pair is checked before anything changes: on error the session is unchanged. Returns

@@ -123,6 +123,7 @@ fn run_pipeline(run: RunInput) -> Result<RunOutcome, CliError> {
             Until::Partition => Stage::Partition,
             Until::Mesh => Stage::Mesh,
         },
+        ..Params::default()
     };
     let LoadedMesh {
         mesh,
