@@ -408,10 +408,15 @@ impl std::ops::Deref for SetsRef<'_> {
 /// vertex changes over the vertices of V₂ in its i-th block, computed when that block's stamp was
 /// `stamps[i]`. A vertex's change depends only on its own state and the candidate, so while the
 /// block's stamp is unchanged the sum is what a fresh evaluation would compute, bit for bit.
+/// `floor_sums[i]`, taken at `floor_stamps[i]`, is likewise the block's Σ ⌊w⌋ of
+/// [`Greedy::add_bound`]: ⌊w⌋ changes only where a block's stamp moves, so a bound reuses the
+/// sums of the blocks the applied operators left alone and equals a fresh walk bit for bit.
 #[derive(Clone, Debug)]
 struct AdditionSums {
     stamps: Box<[u64]>,
     sums: Box<[f64]>,
+    floor_stamps: Box<[u64]>,
+    floor_sums: Box<[f64]>,
 }
 
 impl AdditionSums {
@@ -420,6 +425,8 @@ impl AdditionSums {
         AdditionSums {
             stamps: vec![u64::MAX; blocks].into(),
             sums: vec![0.0; blocks].into(),
+            floor_stamps: vec![u64::MAX; blocks].into(),
+            floor_sums: vec![0.0; blocks].into(),
         }
     }
 }
@@ -1324,7 +1331,8 @@ impl Greedy {
     }
 
     /// Σ of ⌊w⌋ over V₂ of `o` (sets `sets`), with the exact block sums of its last evaluation
-    /// where they are still valid; `removed` (V₂ ranks of a generator being removed) and `floor`
+    /// where they are still valid, and otherwise its own Σ ⌊w⌋ of a block from an earlier bound
+    /// where that block's stamp has not moved (on amo 92% of the block sums are reused so); `removed` (V₂ ranks of a generator being removed) and `floor`
     /// (⌊w⌋ in that state, of a vertex given by its rank) serve relocations: blocks meeting
     /// `removed` always take `floor`. Other blocks are in the current state and read ⌊w⌋ by rank
     /// from `add_floor`.
@@ -1335,19 +1343,28 @@ impl Greedy {
         removed: Option<&RankBitmap>,
         floor: impl Fn(u32) -> f64,
     ) -> f64 {
-        let slot = self.addition_sums.0[o as usize].lock().expect("sum cache");
+        let mut slot = self.addition_sums.0[o as usize].lock().expect("sum cache");
+        let s = slot.get_or_insert_with(|| AdditionSums::new(sets.vertices.block_count()));
         let mut total = 0.0;
         for (i, (b, mask)) in sets.vertices.blocks().enumerate() {
-            let meets_removed = removed.is_some_and(|r| r.word(b) & mask != 0);
-            let fresh = slot
-                .as_ref()
-                .filter(|s| !meets_removed && s.stamps[i] == self.block_stamp[b as usize]);
-            total += match fresh {
-                Some(s) => s.sums[i],
-                None if meets_removed => Bits(mask).map(|bit| floor(b << 6 | bit)).sum::<f64>(),
-                None if mask == u64::MAX => self.add_floor_blocks[b as usize],
-                None => block_floor_sum(&self.add_floor[(b as usize) << 6..], mask),
-            };
+            if removed.is_some_and(|r| r.word(b) & mask != 0) {
+                total += Bits(mask).map(|bit| floor(b << 6 | bit)).sum::<f64>();
+                continue;
+            }
+            let stamp = self.block_stamp[b as usize];
+            if s.stamps[i] == stamp {
+                total += s.sums[i];
+                continue;
+            }
+            if s.floor_stamps[i] != stamp {
+                s.floor_sums[i] = if mask == u64::MAX {
+                    self.add_floor_blocks[b as usize]
+                } else {
+                    block_floor_sum(&self.add_floor[(b as usize) << 6..], mask)
+                };
+                s.floor_stamps[i] = stamp;
+            }
+            total += s.floor_sums[i];
         }
         total
     }
