@@ -588,6 +588,13 @@ pub struct Greedy {
     coverage_energy: u64,
     conformity_energy: f64,
     version: Vec<u32>,
+    /// Per candidate o: every current queue entry that names o as the candidate added (add(o),
+    /// relocations onto o) holds a lower bound computed from ⌊w⌋ sums alone, no exact block sum.
+    /// Such keys stay lower bounds after an addition that lowers no ⌊w⌋ on V₂(o) (see
+    /// [`Greedy::dirty_operators`]). Reset to true with o's version.
+    pure: Vec<bool>,
+    /// The vertex ranks whose ⌊w⌋ the last application lowered.
+    lowered: RankBitmap,
     targets: Vec<Vec<u32>>,
     sources: Vec<Vec<u32>>,
     heap: BinaryHeap<Entry>,
@@ -691,6 +698,7 @@ impl Greedy {
     pub fn set_alpha(&mut self, input: &DecompositionInput<'_>, alpha: f64) {
         self.params.energy.alpha = alpha;
         self.version.iter_mut().for_each(|v| *v = v.wrapping_add(1));
+        self.pure.iter_mut().for_each(|p| *p = true);
         self.heap.clear();
         self.converged = false;
         let ops = self.all_operators();
@@ -791,7 +799,7 @@ impl Greedy {
         }
         near.sort_unstable();
         near.dedup();
-        self.retain_touching(input, &change.vertices, &mut near);
+        self.retain_touching(input, &change.vertices, false, &mut near);
         dirty.extend(near);
         let rebuilt_count = fresh.len();
         dirty.extend(fresh);
@@ -912,6 +920,8 @@ impl Greedy {
         self.placed = placed;
         self.sets = sets;
         self.version = version;
+        // Conservative: every candidate's entries count as impure until its next version bump.
+        self.pure = vec![false; nc];
         self.targets = targets;
         self.sources = vec![Vec::new(); nc];
         self.candidates = candidates;
@@ -958,6 +968,8 @@ impl Greedy {
             coverage_energy: nf as u64,
             conformity_energy: 0.0,
             version: vec![0; nc],
+            pure: vec![true; nc],
+            lowered: RankBitmap::new(nv),
             targets: vec![Vec::new(); nc],
             sources: vec![Vec::new(); nc],
             heap: BinaryHeap::new(),
@@ -1342,10 +1354,11 @@ impl Greedy {
         sets: &CandidateSets,
         removed: Option<&RankBitmap>,
         floor: impl Fn(u32) -> f64,
-    ) -> f64 {
+    ) -> (f64, bool) {
         let mut slot = self.addition_sums.0[o as usize].lock().expect("sum cache");
         let s = slot.get_or_insert_with(|| AdditionSums::new(sets.vertices.block_count()));
         let mut total = 0.0;
+        let mut used_exact = false;
         for (i, (b, mask)) in sets.vertices.blocks().enumerate() {
             if removed.is_some_and(|r| r.word(b) & mask != 0) {
                 total += Bits(mask).map(|bit| floor(b << 6 | bit)).sum::<f64>();
@@ -1354,6 +1367,7 @@ impl Greedy {
             let stamp = self.block_stamp[b as usize];
             if s.stamps[i] == stamp {
                 total += s.sums[i];
+                used_exact = true;
                 continue;
             }
             if s.floor_stamps[i] != stamp {
@@ -1366,7 +1380,7 @@ impl Greedy {
             }
             total += s.floor_sums[i];
         }
-        total
+        (total, used_exact)
     }
 
     /// A lower bound of the cost of add(o) in the current state, valid for α, κ ≥ 0.
@@ -1383,10 +1397,23 @@ impl Greedy {
         o: u32,
         scratch: &mut FloodScratch,
     ) -> f64 {
+        self.add_bound_pure(input, o, scratch).0
+    }
+
+    /// [`Greedy::add_bound`], and whether it was computed from ⌊w⌋ sums alone.
+    fn add_bound_pure(
+        &self,
+        input: &DecompositionInput<'_>,
+        o: u32,
+        scratch: &mut FloodScratch,
+    ) -> (f64, bool) {
         if self.placed_count == 0 {
             // Nothing covered, E_f = 0 everywhere: ΔE_v = −|C| exactly and every ⌊w⌋ = 0, with no
             // flood (the initial fill of the queue).
-            return with_slack(-(self.candidates.list[o as usize].covering_size as f64));
+            return (
+                with_slack(-(self.candidates.list[o as usize].covering_size as f64)),
+                true,
+            );
         }
         let sets = self.cache.get(
             input,
@@ -1395,8 +1422,12 @@ impl Greedy {
             self.candidates.list[o as usize].facet,
             scratch,
         );
-        let floor = self.addition_floor_sum(o, &sets, None, |_| unreachable!("no removal"));
-        with_slack(self.addition_coverage(&sets) as f64 + self.params.energy.alpha * floor)
+        let (floor, used_exact) =
+            self.addition_floor_sum(o, &sets, None, |_| unreachable!("no removal"));
+        (
+            with_slack(self.addition_coverage(&sets) as f64 + self.params.energy.alpha * floor),
+            !used_exact,
+        )
     }
 
     /// The exact cost of delete(g) for a placed g, and lower bounds of the costs of relocate(g → t)
@@ -1414,6 +1445,19 @@ impl Greedy {
         targets: &[u32],
         scratch: &mut FloodScratch,
     ) -> (Cost, Vec<f64>) {
+        let (deletion, bounds) = self.relocation_bounds_pure(input, g, targets, scratch);
+        (deletion, bounds.into_iter().map(|b| b.0).collect())
+    }
+
+    /// [`Greedy::relocation_bounds`], each bound with whether it was computed from ⌊w⌋ sums alone
+    /// on the target's side.
+    fn relocation_bounds_pure(
+        &self,
+        input: &DecompositionInput<'_>,
+        g: u32,
+        targets: &[u32],
+        scratch: &mut FloodScratch,
+    ) -> (Cost, Vec<(f64, bool)>) {
         let rem = self.sets[g as usize].clone().expect("placed");
         // ΔE(delete g), in the order `evaluate` sums it, recording each vertex's change.
         scratch.removed_facet_ranks.clear();
@@ -1445,16 +1489,20 @@ impl Greedy {
                     scratch,
                 );
                 let coverage = self.replacement_coverage(&rem, &add, scratch);
-                let floor = self.addition_floor_sum(t, &add, Some(&removed_ranks), |rank| {
-                    if scratch.removed_vertices.contains(rank) {
-                        let state = &self.vertex_state[rank as usize];
-                        let e = state.energy + scratch.delta[rank as usize];
-                        addition_floor(e, state.cover.len() - 1)
-                    } else {
-                        self.add_floor[rank as usize]
-                    }
-                });
-                with_slack(coverage as f64 + alpha * (conformity + floor))
+                let (floor, used_exact) =
+                    self.addition_floor_sum(t, &add, Some(&removed_ranks), |rank| {
+                        if scratch.removed_vertices.contains(rank) {
+                            let state = &self.vertex_state[rank as usize];
+                            let e = state.energy + scratch.delta[rank as usize];
+                            addition_floor(e, state.cover.len() - 1)
+                        } else {
+                            self.add_floor[rank as usize]
+                        }
+                    });
+                (
+                    with_slack(coverage as f64 + alpha * (conformity + floor)),
+                    !used_exact,
+                )
             })
             .collect();
         scratch.removed_ranks = removed_ranks;
@@ -1512,26 +1560,28 @@ impl Greedy {
                 match item {
                     Work::One(i) => costs.push(match ops[*i] {
                         Operator::Add(o) if bounds => {
-                            (*i, this.add_bound(input, o, &mut scratch), false)
+                            let (key, pure) = this.add_bound_pure(input, o, &mut scratch);
+                            (*i, key, false, pure)
                         }
                         op => (
                             *i,
                             this.evaluate(input, op, &mut scratch).total(alpha),
                             true,
+                            false,
                         ),
                     }),
                     Work::Group(g, delete, relocations) => {
                         let targets: Vec<u32> = relocations.iter().map(|&(_, t)| t).collect();
                         let (deletion, keys) =
-                            this.relocation_bounds(input, *g, &targets, &mut scratch);
+                            this.relocation_bounds_pure(input, *g, &targets, &mut scratch);
                         if let Some(i) = delete {
-                            costs.push((*i, deletion.total(alpha), true));
+                            costs.push((*i, deletion.total(alpha), true, false));
                         }
                         costs.extend(
                             relocations
                                 .iter()
                                 .zip(keys)
-                                .map(|(&(i, _), k)| (i, k, false)),
+                                .map(|(&(i, _), (k, pure))| (i, k, false, pure)),
                         );
                     }
                 }
@@ -1545,17 +1595,22 @@ impl Greedy {
             .len()
             .div_ceil(rayon::current_num_threads())
             .clamp(1, 8);
-        let costs: Vec<(usize, f64, bool)> = if work.len() <= 1 {
+        let costs: Vec<(usize, f64, bool, bool)> = if work.len() <= 1 {
             cost_chunk(&work)
         } else {
             work.par_chunks(chunk).flat_map_iter(cost_chunk).collect()
         };
-        for (i, key, exact) in costs {
+        for (i, key, exact, pure) in costs {
             let op = ops[i];
             if exact {
                 self.recosted += 1;
             } else {
                 self.bounded += 1;
+            }
+            if let Operator::Add(o) | Operator::Relocate(_, o) = op
+                && !pure
+            {
+                self.pure[o as usize] = false;
             }
             let (a, b) = op.ids();
             let versions = (
@@ -1673,6 +1728,7 @@ impl Greedy {
         change.vertices.sort_unstable();
         change.vertices.dedup();
         self.applications += 1;
+        self.lowered.clear();
         let mut blocks: Vec<u32> = Vec::with_capacity(change.vertices.len());
         for &w in &change.vertices {
             let rank = self.order.vertices.rank(w);
@@ -1687,7 +1743,11 @@ impl Greedy {
             self.conformity_energy += e - state.energy;
             state.energy = e;
             self.vertex_energy[w as usize] = e;
-            self.add_floor[rank as usize] = addition_floor(e, state.cover.len());
+            let floor = addition_floor(e, state.cover.len());
+            if floor < self.add_floor[rank as usize] {
+                self.lowered.insert(rank);
+            }
+            self.add_floor[rank as usize] = floor;
         }
         blocks.sort_unstable();
         blocks.dedup();
@@ -1727,15 +1787,26 @@ impl Greedy {
         // Exact filter: an operator of o reads v(f) on C(o), whose vertices lie in V₂(o), and N_w on
         // V₂(o) only; the change touched exactly `change.vertices`, V₂ of the generators removed and
         // added. The bounding-box tests above keep a superset, often several times larger.
-        self.retain_touching(input, &change.vertices, &mut dirty);
+        //
+        // After an addition, an unplaced candidate whose keys are all pure lower bounds (no exact
+        // block sum behind them, `pure`) keeps them when the addition lowered no ⌊w⌋ on its V₂:
+        // an addition only raises v(f), so ΔE_v of adding o (Σ_C(o) 2v − 1) and of relocating onto
+        // it (+(2v − 1) on C(o) \ C(g), where g, not dirty, kept C(g)'s v) cannot fall; every ⌊w⌋
+        // on V₂(o) is no lower; the sums run in the same order over no smaller terms, so each
+        // recomputed bound would be at least the key it replaces, itself at most the new cost.
+        // Such a candidate needs no version bump and no re-costing (amo: about a third of them).
+        let keep_pure = change.removed.is_none() && self.bounds_valid();
+        self.retain_touching(input, &change.vertices, keep_pure, &mut dirty);
         self.operators_of(&dirty)
     }
 
-    /// Keeps the candidates of `dirty` whose V₂ meets `vertices`.
+    /// Keeps the candidates of `dirty` whose V₂ meets `vertices`; with `keep_pure`, drops too the
+    /// unplaced candidates with pure keys whose V₂ misses the ranks where ⌊w⌋ was lowered.
     fn retain_touching(
         &mut self,
         input: &DecompositionInput<'_>,
         vertices: &[u32],
+        keep_pure: bool,
         dirty: &mut Vec<u32>,
     ) {
         self.touched.clear();
@@ -1761,6 +1832,10 @@ impl Greedy {
                             ),
                         };
                         sets.vertices.meets(&this.touched)
+                            && !(keep_pure
+                                && this.pure[o as usize]
+                                && !this.placed[o as usize]
+                                && !sets.vertices.meets(&this.lowered))
                     })
                     .collect();
                 this.pool.give_back(scratch);
@@ -1776,6 +1851,7 @@ impl Greedy {
     fn operators_of(&mut self, dirty: &[u32]) -> Vec<Operator> {
         for &o in dirty {
             self.version[o as usize] = self.version[o as usize].wrapping_add(1);
+            self.pure[o as usize] = true;
         }
         let mut ops = Vec::new();
         for &o in dirty {
