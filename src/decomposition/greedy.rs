@@ -1831,11 +1831,11 @@ impl Greedy {
                                 &mut scratch,
                             ),
                         };
-                        sets.vertices.meets(&this.touched)
-                            && !(keep_pure
-                                && this.pure[o as usize]
-                                && !this.placed[o as usize]
-                                && !sets.vertices.meets(&this.lowered))
+                        let keeps_its_keys = keep_pure
+                            && this.pure[o as usize]
+                            && !this.placed[o as usize]
+                            && !sets.vertices.meets(&this.lowered);
+                        !keeps_its_keys && sets.vertices.meets(&this.touched)
                     })
                     .collect();
                 this.pool.give_back(scratch);
