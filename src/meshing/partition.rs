@@ -369,7 +369,8 @@ pub fn repartition(
 /// the metric normal of b's generator), so the partition's invariant — every facet of a region
 /// within ε of its generator's metric normal — still holds. A region no neighbour admits stays. The
 /// merged region keeps b's generator and seed and is a candidate again for larger neighbours.
-/// The disk repair that follows splits any union that is not a disk. Each region is scanned once when its turn comes (its facets and their neighbours).
+/// The disk repair that follows splits any union that is not a disk. Each region is scanned once
+/// when its turn comes (its facets and their neighbours).
 ///
 /// `candidates` (by region id; `None`: every region) restricts which regions may be absorbed; any
 /// region may absorb. Returns, by region id, whether it is still alive (not absorbed) and whether
