@@ -9,7 +9,9 @@ use rectmesh::decomposition::{Candidates, DecompositionInput, EnergyParams, ener
 use rectmesh::metric::FacetMetric;
 use rectmesh::shapes::{Shape, ShapeParams, generate};
 use rectmesh_systems::metric::MetricReport;
-use rectmesh_systems::{Budget, EngineEvent, EventSink, Params, Phase, Session, SessionError};
+use rectmesh_systems::{
+    Budget, EngineEvent, EventSink, Params, Phase, Region, Session, SessionError,
+};
 use std::time::Duration;
 
 fn sphere(level: u32) -> TriMesh {
@@ -32,6 +34,15 @@ fn torus() -> TriMesh {
             seed: 5,
         },
     )
+}
+
+/// The Region component of every facet, by facet id.
+fn regions(session: &mut Session) -> Vec<u32> {
+    let world = session.world_mut();
+    let mut q = world.query::<(&FacetId, &Region)>();
+    let mut out: Vec<(u32, u32)> = q.iter(world).map(|(f, r)| (f.0, r.0)).collect();
+    out.sort_unstable();
+    out.into_iter().map(|e| e.1).collect()
 }
 
 fn metric_runs(session: &Session) -> usize {
@@ -348,6 +359,7 @@ fn a_local_edit_recomputes_few_metrics_exactly() {
     assert!(session.run());
     let n = session.surface().mesh.facet_count();
     let before = session.result().unwrap().mesh.clone();
+    let regions_before = regions(&mut session);
     let moves = common::edits::sphere_disc_moves(&session.surface().mesh);
     assert!(moves.len() > 3);
     let edited = session.move_vertices(&moves).unwrap();
@@ -403,11 +415,26 @@ fn a_local_edit_recomputes_few_metrics_exactly() {
     // The meshing re-partitioned only the regions near the edit.
     let meshing = session.meshing();
     assert_eq!((meshing.partitions, meshing.local_partitions), (2, 1));
-    let local = meshing.local.as_ref().expect("a local re-partition");
+    let zone_facets = meshing
+        .local
+        .as_ref()
+        .expect("a local re-partition")
+        .zone_facets;
     assert!(
-        local.zone_facets > 0 && local.zone_facets * 4 < n,
-        "{} of {n} facets re-flooded",
-        local.zone_facets
+        zone_facets > 0 && zone_facets * 4 < n,
+        "{zone_facets} of {n} facets re-flooded"
+    );
+    // A host sees the facets' Region components change near the edit only (kept regions keep
+    // their ids; a whole re-meshing renumbers every region after the first changed generator).
+    let regions_after = regions(&mut session);
+    let moved = regions_before
+        .iter()
+        .zip(&regions_after)
+        .filter(|(a, b)| a != b)
+        .count();
+    assert!(
+        moved > 0 && moved * 4 < n,
+        "{moved} of {n} facets changed region, {zone_facets} re-flooded"
     );
     let result = session.result().unwrap();
     assert!(result.up_to_date);
