@@ -172,9 +172,8 @@ pub fn refine_regions(
     partition: &mut Partition,
     extraction: &mut Extraction,
     params: &RefineParams,
-    only: Option<Vec<bool>>,
+    mut only: Option<Vec<bool>>,
 ) -> RefineStats {
-    let mut only = only;
     let mut stats = RefineStats::default();
     for _ in 0..params.rounds {
         let splits = regions_to_split(input, partition, extraction, params, only.as_deref());
