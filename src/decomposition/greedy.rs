@@ -1344,10 +1344,11 @@ impl Greedy {
 
     /// Σ of ⌊w⌋ over V₂ of `o` (sets `sets`), with the exact block sums of its last evaluation
     /// where they are still valid, and otherwise its own Σ ⌊w⌋ of a block from an earlier bound
-    /// where that block's stamp has not moved (on amo 92% of the block sums are reused so); `removed` (V₂ ranks of a generator being removed) and `floor`
-    /// (⌊w⌋ in that state, of a vertex given by its rank) serve relocations: blocks meeting
-    /// `removed` always take `floor`. Other blocks are in the current state and read ⌊w⌋ by rank
-    /// from `add_floor`.
+    /// where that block's stamp has not moved (on amo 92% of the block sums are reused so), and
+    /// whether any exact block sum was used. `removed` (V₂ ranks of a generator being removed) and
+    /// `floor` (⌊w⌋ in that state, of a vertex given by its rank) serve relocations: blocks
+    /// meeting `removed` always take `floor`. Other blocks are in the current state and read ⌊w⌋
+    /// by rank from `add_floor`.
     fn addition_floor_sum(
         &self,
         o: u32,
