@@ -71,13 +71,24 @@ pub fn mesh(input: &DecompositionInput<'_>, generators: &[u32], params: &Meshing
     let mut partition = partition(input, generators, &params.partition);
     let mut extraction = extract(input.positions, input.triangles, input.topology, &partition);
     let refine = refine_to_tolerance(input, &mut partition, &mut extraction, &params.refine);
+    collapsed(input, partition, extraction, refine, params.beta)
+}
+
+/// The meshing of a refined partition and its extraction, with its short edges collapsed.
+fn collapsed(
+    input: &DecompositionInput<'_>,
+    partition: Partition,
+    extraction: Extraction,
+    refine: RefineStats,
+    beta: f64,
+) -> Meshing {
     let mut out = Meshing {
         partition,
         extraction,
         refine,
         ..Meshing::default()
     };
-    recollapse(input, &mut out, params.beta);
+    recollapse(input, &mut out, beta);
     out
 }
 
@@ -164,14 +175,10 @@ pub fn remesh_after_change(
             .collect(),
         refined_regions,
     };
-    let mut out = Meshing {
-        partition,
-        extraction,
-        refine,
-        ..Meshing::default()
-    };
-    recollapse(input, &mut out, params.beta);
-    Some((out, stats))
+    Some((
+        collapsed(input, partition, extraction, refine, params.beta),
+        stats,
+    ))
 }
 
 /// Re-runs only the short-edge collapse of `meshing` with a new β (the partition and extraction

@@ -143,12 +143,7 @@ pub fn partition(
     let mut sorted = generators.to_vec();
     sorted.sort_unstable();
     sorted.dedup();
-    for &g in &sorted {
-        let r = p.region_generator.len() as u32;
-        p.region_generator.push(g);
-        p.region_seed.push(g);
-        p.region_of_facet[g as usize] = r;
-    }
+    seed_regions(&mut p, &sorted);
     for r in 0..p.region_count() as u32 {
         let seed = p.region_seed[r as usize];
         push_neighbors(input, params, Guard::Strict, &mut p, &mut heap, seed, r);
@@ -169,6 +164,17 @@ pub fn partition(
     }
     repair_disks(input, &mut p, None);
     p
+}
+
+/// Appends a region seeded at each generator facet of `generators` (sorted, distinct), with that
+/// generator.
+fn seed_regions(p: &mut Partition, generators: &[u32]) {
+    for &g in generators {
+        let r = p.region_generator.len() as u32;
+        p.region_generator.push(g);
+        p.region_seed.push(g);
+        p.region_of_facet[g as usize] = r;
+    }
 }
 
 /// Third pass: each facet of `facets` (in increasing id) still unassigned seeds a region of its
@@ -291,12 +297,7 @@ pub fn repartition(
         .collect();
     seeds.sort_unstable();
     seeds.dedup();
-    for &g in &seeds {
-        let r = p.region_generator.len() as u32;
-        p.region_generator.push(g);
-        p.region_seed.push(g);
-        p.region_of_facet[g as usize] = r;
-    }
+    seed_regions(&mut p, &seeds);
     let mut heap: BinaryHeap<Key> = BinaryHeap::new();
     for r in nr as u32..p.region_count() as u32 {
         let seed = p.region_seed[r as usize];
