@@ -173,6 +173,9 @@ pub fn meshing_system(
     for edit in mesh_edited.read() {
         state.stale = true;
         state.edited.extend(edit.facets.iter().map(|e| e.0));
+        // Kept at most as long as the facet list while edits pile up before the next meshing.
+        state.edited.sort_unstable();
+        state.edited.dedup();
     }
     if !surface_changed.is_empty() || !epsilon_changed.is_empty() {
         state.whole = true;
@@ -240,8 +243,6 @@ pub fn meshing_system(
                 && basis.same_params(&meshing_params) =>
         {
             let changed = basis.changed(&generators, metrics);
-            state.edited.sort_unstable();
-            state.edited.dedup();
             let change = PartitionChange {
                 generators: &changed,
                 facets: &state.edited,
