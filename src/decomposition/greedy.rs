@@ -1832,11 +1832,11 @@ impl Greedy {
                                 &mut scratch,
                             ),
                         };
-                        let keeps_its_keys = keep_pure
-                            && this.pure[o as usize]
-                            && !this.placed[o as usize]
-                            && !sets.vertices.meets(&this.lowered);
-                        !keeps_its_keys && sets.vertices.meets(&this.touched)
+                        // The lowered set is scanned only for candidates the change touched.
+                        let may_keep_keys =
+                            keep_pure && this.pure[o as usize] && !this.placed[o as usize];
+                        sets.vertices.meets(&this.touched)
+                            && (!may_keep_keys || sets.vertices.meets(&this.lowered))
                     })
                     .collect();
                 this.pool.give_back(scratch);
