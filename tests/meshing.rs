@@ -488,3 +488,83 @@ fn local_remeshing_changes_only_the_zone() {
         );
     }
 }
+
+/// [`extract_after_change`] equals a whole extraction after relabelled facets (regions that grow,
+/// shrink, split off pieces or vanish), renumbered regions and moved vertices, boundary ones
+/// included.
+#[test]
+fn extraction_after_a_change_equals_a_whole_extraction() {
+    use rectmesh::meshing::extract::{extract, extract_after_change};
+    use rectmesh::topology::NO_FACET;
+    for (name, mesh_in) in [
+        ("cad part", shape(Shape::CadPart, 12, 0.1)),
+        ("saddle", shape(Shape::Saddle, 24, 0.2)),
+        ("open cylinder", shape(Shape::Cylinder, 24, 0.0)),
+        ("plane with a hole", shape(Shape::PlaneWithHole, 24, 0.3)),
+    ] {
+        let (p, m) = remesh(mesh_in, 15.0);
+        let input = p.input();
+        let previous = &m.extraction;
+        assert_eq!(
+            *previous,
+            extract(
+                input.positions,
+                input.triangles,
+                input.topology,
+                &m.partition
+            ),
+            "{name}: the meshing's extraction is that of its partition"
+        );
+        let nr = m.partition.region_count() as u32;
+        let mut next = m.partition.clone();
+        // Every 23rd facet joins the region of a neighbour.
+        for f in (0..input.triangles.len()).step_by(23) {
+            if let Some(&k) = input.topology.neighbors[f].iter().find(|&&k| k != NO_FACET) {
+                next.region_of_facet[f] = next.region_of_facet[k as usize];
+            }
+        }
+        // The first and last region swap ids, the ones in between keep theirs.
+        for r in &mut next.region_of_facet {
+            if *r == 0 || *r == nr - 1 {
+                *r = nr - 1 - *r;
+            }
+        }
+        // Every 17th vertex moves, by up to half the mean edge length or so.
+        let scale = (input.geometry.iter().map(|g| g.area).sum::<f64>()
+            / input.geometry.len() as f64)
+            .sqrt()
+            * 0.5;
+        let mut positions = input.positions.to_vec();
+        let moved: Vec<u32> = (0..positions.len() as u32).step_by(17).collect();
+        for &v in &moved {
+            let k = f64::from(v);
+            positions[v as usize] += glam::DVec3::new(k.sin(), k.cos(), (2.0 * k).sin()) * scale;
+        }
+        let whole = extract(&positions, input.triangles, input.topology, &next);
+        let local = extract_after_change(
+            &positions,
+            input.triangles,
+            input.topology,
+            &next,
+            &m.partition.region_of_facet,
+            previous,
+            &moved,
+        );
+        assert_eq!(local, whole, "{name}");
+        assert_ne!(
+            whole.mesh, previous.mesh,
+            "{name}: the change changes the mesh"
+        );
+        // Nothing changed: the previous extraction back.
+        let same = extract_after_change(
+            input.positions,
+            input.triangles,
+            input.topology,
+            &m.partition,
+            &m.partition.region_of_facet,
+            previous,
+            &[],
+        );
+        assert_eq!(same, *previous, "{name}");
+    }
+}

@@ -424,6 +424,19 @@ fn a_local_edit_recomputes_few_metrics_exactly() {
         zone_facets > 0 && zone_facets * 4 < n,
         "{zone_facets} of {n} facets re-flooded"
     );
+    // It walked again only the regions whose facets changed, and got a whole extraction's result
+    // on the edited surface.
+    {
+        let input = reference.input();
+        let m = meshing.meshing.as_ref().unwrap();
+        let whole = rectmesh::meshing::extract::extract(
+            input.positions,
+            input.triangles,
+            input.topology,
+            &m.partition,
+        );
+        assert_eq!(m.extraction, whole, "the extraction after the edit");
+    }
     // A host sees the facets' Region components change near the edit only (kept regions keep
     // their ids; a whole re-meshing renumbers every region after the first changed generator).
     let regions_after = regions(&mut session);

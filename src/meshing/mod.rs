@@ -16,7 +16,7 @@ use crate::decomposition::DecompositionInput;
 use crate::metric::FacetMetric;
 use crate::topology::NO_FACET;
 use collapse::{CollapseInput, CollapseStats, collapse_short_edges};
-use extract::{Extraction, ExtractionStats, extract};
+use extract::{Extraction, ExtractionStats, extract, extract_after_change};
 use partition::{Partition, PartitionChange, PartitionParams, partition, repartition};
 use refine::{RefineParams, RefineStats, refine_regions, refine_to_tolerance};
 
@@ -112,9 +112,10 @@ pub const MAX_ZONE_FRACTION: f64 = 0.5;
 /// The meshing stage after `change`, redoing only what it can affect (decision 0016): the
 /// partition is re-flooded on the zone of [`repartition`] only, and the tolerance refinement
 /// examines only the regions the re-partition changed and their edge neighbours (whose polygons
-/// share the changed corners). The extraction and the collapse run over the whole partition, as
-/// in [`mesh`]: they are linear with small constants (amo, 180K facets: 9 ms and 3 ms) and give
-/// every region far from the change the polygon it had. The partition's repair counts and the
+/// share the changed corners). The extraction walks again only the regions whose facets changed
+/// ([`extract_after_change`], equal to a whole extraction); its anchor rules and the collapse run
+/// over the whole partition, as in [`mesh`]: they are linear in the polygons' size with small
+/// constants, and give every region far from the change the polygon it had. The partition's repair counts and the
 /// refinement's counts are those of this run. `None` when the zone exceeds
 /// [`MAX_ZONE_FRACTION`] or `previous` is not a partition of this surface: run [`mesh`].
 pub fn remesh_after_change(
@@ -157,7 +158,25 @@ pub fn remesh_after_change(
         size
     };
     let size_before = size(&partition);
-    let mut extraction = extract(input.positions, input.triangles, input.topology, &partition);
+    let moved: Vec<u32> = {
+        let mut moved: Vec<u32> = change
+            .facets
+            .iter()
+            .flat_map(|&f| input.triangles[f as usize])
+            .collect();
+        moved.sort_unstable();
+        moved.dedup();
+        moved
+    };
+    let mut extraction = extract_after_change(
+        input.positions,
+        input.triangles,
+        input.topology,
+        &partition,
+        &previous.partition.region_of_facet,
+        &previous.extraction,
+        &moved,
+    );
     let refine = refine_regions(
         input,
         &mut partition,

@@ -23,7 +23,7 @@ use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
 use super::OrdF64;
-use super::extract::{Extraction, extract};
+use super::extract::{Extraction, extract_after_change};
 use super::partition::{Partition, repair_disks};
 use crate::decomposition::DecompositionInput;
 use crate::topology::NO_FACET;
@@ -181,6 +181,7 @@ pub fn refine_regions(
             break;
         }
         let regions_before = partition.region_count();
+        let labels_before = partition.region_of_facet.clone();
         for &(r, f1, f2) in &splits {
             split(input, partition, r, f1, f2);
         }
@@ -192,7 +193,15 @@ pub fn refine_regions(
         if let Some(mask) = only.as_mut() {
             mask.resize(partition.region_count(), true);
         }
-        *extraction = extract(input.positions, input.triangles, input.topology, partition);
+        *extraction = extract_after_change(
+            input.positions,
+            input.triangles,
+            input.topology,
+            partition,
+            &labels_before,
+            extraction,
+            &[],
+        );
     }
     stats
 }
