@@ -12,8 +12,9 @@
 //! edit ([`MeshEdited`]) only the affected regions are re-partitioned
 //! ([`rectmesh::meshing::remesh_after_change`], decision 0016): the regions of the generators
 //! that were added, removed or whose metric changed, those holding an edited facet, and their
-//! neighbours are flooded again with the other regions as walls, and only the changed regions
-//! and their neighbours are refined ([`MeshingState::local_partitions`] counts these, and
+//! neighbours are flooded again with the other regions as walls, only the regions whose facets
+//! changed are walked again by the extraction (whose result equals a whole extraction), and only
+//! the changed regions and their neighbours are refined ([`MeshingState::local_partitions`] counts these, and
 //! [`MeshingState::local`] says what the latest one did). Regions away from the change keep
 //! their facets, generator and seed. The first meshing, a new surface ([`SurfaceChanged`]), an ε
 //! edit ([`EpsilonChanged`]), a change of the partition or refinement parameters, or a zone over
