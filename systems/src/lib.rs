@@ -1,6 +1,6 @@
 //! # rectmesh-systems: the engine
 //!
-//! Facets and vertices of one surface are entities of a bevy_ecs [`World`](bevy_ecs::world::World);
+//! Facets and vertices of one surface are entities of a bevy_ecs [`World`];
 //! each stage of the method is a small set of systems in a [`RemeshSet`], and messages carry the dirty
 //! sets between them. A host either lets a [`Session`] own the World and the Schedule, or lends its own
 //! with [`init_world`] + [`add_systems`]. One remeshed surface per World (the dense-table invariant of
