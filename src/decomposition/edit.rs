@@ -6,7 +6,7 @@
 //! metrics into one candidate), and the positions of 𝓜_g's corner vertices (its view of a vertex).
 //! If none of those changed, C(g), V₂(g), its representative and its candidate's corner frame are
 //! what they were: an edit re-floods only the facets for which one of them may have changed
-//! ([`reflood_set`]).
+//! (`reflood_set`).
 //!
 //! The geometric test is exact in the sense that matters. A flood can only change where it first
 //! tests a facet whose geometry changed (every facet accepted before that is unchanged, so accepted

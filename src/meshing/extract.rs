@@ -15,7 +15,7 @@
 //!   edges on one vertex pair), the middle vertex of each such chain.
 //!
 //! Every anchor lies on each region loop through it, so adjacent polygons share their corners and
-//! the mesh is conforming. Each region (a disk, see [`super::partition`]) gives one polygon: its
+//! the mesh is conforming. Each region (a disk, see [`super::partition`](mod@super::partition)) gives one polygon: its
 //! boundary loop, walked in the facets' orientation, reduced to its anchors. Polygon `r` is region
 //! `r`.
 

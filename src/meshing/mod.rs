@@ -1,7 +1,7 @@
 //! Stage 3: meshing (paper §5).
 //!
-//! [`partition`] floods the surface from the placed generators (an anisotropic discrete Voronoi
-//! partition) and repairs regions into topological disks; [`extract`] builds the polygon mesh
+//! [`partition`](mod@partition) floods the surface from the placed generators (an anisotropic discrete Voronoi
+//! partition) and repairs regions into topological disks; [`extract`](mod@extract) builds the polygon mesh
 //! induced by the partition and its meta-vertices; [`collapse`] removes short edges in the local
 //! metric; [`refine`] splits regions that stray beyond ε from their polygon; [`quality`] measures
 //! any polygon mesh against a reference surface.

@@ -56,7 +56,7 @@ pub struct PartitionParams {
     pub relaxed_pass: bool,
     /// Slivers: a region whose area is at most this fraction of a neighbour's, and whose facets
     /// are all within ε of that neighbour's metric normal, is absorbed into it (the one with the
-    /// longest shared border; see [`absorb_slivers`]). 0 disables; so does turning the crease guard
+    /// longest shared border; see `absorb_slivers`). 0 disables; so does turning the crease guard
     /// off (the flood is then the paper's plain one). Default 0.1, chosen on the
     /// shared meshes at ε = 15° (decision 0012).
     pub sliver_ratio: f64,

@@ -2,7 +2,7 @@
 //!
 //! For a facet f:
 //! 1. the ε-tolerance region B(f, ε): the facets edge-connected to f whose normal is within ε of n_f
-//!    ([`tolerance_region`]);
+//!    (`tolerance_region`);
 //! 2. n̄, the area-weighted average normal of B(f), and the plane ⟂ n̄ through c(f);
 //! 3. the largest rectangle inside the projection of B(f) that contains Π(c(f)), over all
 //!    orientations ([`largest_rect`]);
