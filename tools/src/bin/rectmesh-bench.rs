@@ -206,12 +206,14 @@ fn main() {
         let mut greedy = Greedy::new(&dinput, dparams);
         let setup = t3.elapsed().as_secs_f64();
         let budget: Option<usize> = std::env::var("BUDGET").ok().and_then(|b| b.parse().ok());
-        match budget {
+        // On a pool thread, as the engine runs it (`pool.install`): parallel calls made from
+        // outside the pool block on a latch and cost two context switches each.
+        rayon::scope(|_| match budget {
             Some(budget) => {
                 greedy.step(&dinput, budget);
             }
             None => greedy.run(&dinput),
-        }
+        });
         let decomposition = t3.elapsed().as_secs_f64();
         let counts = greedy.counts();
         let applied = counts.add + counts.delete + counts.relocate;
