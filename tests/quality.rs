@@ -549,3 +549,24 @@ fn results_do_not_depend_on_the_thread_count() {
         serde_json::to_string(&run(3)).unwrap()
     );
 }
+
+#[test]
+fn near_rectangle_area_weighs_polygons_by_area() {
+    // A 3×1 rectangle and a right triangle with legs 1 and 1 beside it: one near-rectangle of two
+    // polygons, holding 3 of the 3.5 units of area.
+    let points = [
+        [0.0, 0.0, 0.0],
+        [3.0, 0.0, 0.0],
+        [3.0, 1.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [4.0, 0.0, 0.0],
+    ];
+    let mesh = poly(&points, &[&[0, 1, 2, 3], &[1, 4, 2]]);
+    let (_, reference) = grid(4.0, 1.0, 4, 1, 0.0);
+    let q = measure(&reference, &mesh, None);
+    assert_eq!(q.near_rectangles, 0.5);
+    assert!(close(q.near_rectangle_area, 3.0 / 3.5, 1e-12), "{q:?}");
+    // No polygon with area: 0, not NaN.
+    let flat = poly(&[[0.0; 3], [1.0, 0.0, 0.0], [2.0, 0.0, 0.0]], &[&[0, 1, 2]]);
+    assert_eq!(measure(&reference, &flat, None).near_rectangle_area, 0.0);
+}

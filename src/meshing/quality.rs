@@ -37,7 +37,7 @@ use serde::Serialize;
 
 use crate::components::FacetGeometry;
 use crate::mesh::TriMesh;
-use crate::polymesh::{PolyMesh, newell_normal};
+use crate::polymesh::{PolyMesh, newell_normal, newell_vector};
 
 /// Thresholds of the quality measures, in degrees.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -99,6 +99,9 @@ pub struct OutputQuality {
     /// Fraction of polygons with exactly 4 corners whose corners all have an interior angle within
     /// `right_angle_tolerance_deg` of 90° (flat vertices are ignored). 0 without polygons.
     pub near_rectangles: f64,
+    /// The share of the polygons' area (each polygon's area being half the length of its Newell
+    /// vector) in those near-rectangles. 0 when the polygons have no area.
+    pub near_rectangle_area: f64,
     /// Vertices that are a corner of one incident polygon and a flat vertex of another.
     pub t_junctions: usize,
     /// Long/short side ratio (≥ 1) of each polygon's minimum-area bounding rectangle in its plane.
@@ -182,6 +185,7 @@ pub fn output_quality(
 
     let mut degree_histogram = BTreeMap::new();
     let mut rectangles = 0usize;
+    let (mut rectangle_area, mut total_area) = (0.0, 0.0);
     let mut aspects = Vec::with_capacity(n);
     // Per vertex: the smallest and largest polygon id where it is a corner, and where it is flat.
     const NONE: (u32, u32) = (u32::MAX, 0);
@@ -192,6 +196,11 @@ pub fn output_quality(
         let corners = corner.iter().filter(|&&c| c).count();
         *degree_histogram.entry(corners.to_string()).or_insert(0) += 1;
         rectangles += usize::from(*rectangle);
+        let area = 0.5 * newell_vector(poly.polygon_points(p)).length();
+        total_area += area;
+        if *rectangle {
+            rectangle_area += area;
+        }
         aspects.extend(*aspect);
         for (&v, &c) in poly.polygons[p].iter().zip(corner) {
             used[v as usize] = true;
@@ -242,6 +251,11 @@ pub fn output_quality(
             0.0
         } else {
             rectangles as f64 / n as f64
+        },
+        near_rectangle_area: if total_area > 0.0 {
+            rectangle_area / total_area
+        } else {
+            0.0
         },
         t_junctions,
         aspect_ratio: spread(aspects),

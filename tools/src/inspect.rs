@@ -149,7 +149,7 @@ fn summary(report: &InspectReport, poly: &PolyMesh) -> String {
     let (a, d) = (&q.aspect_ratio, &q.normal_deviation_deg);
     format!(
         "{} against {} ({} facets): {} polygons, {} vertices ({} in file)\n\
-         corners per polygon: {degrees}; near-rectangles {:.1} %; {} T-junctions\n\
+         corners per polygon: {degrees}; near-rectangles {:.1} % ({:.1} % of the area); {} T-junctions\n\
          aspect ratio: median {:.2}, p90 {:.2}, max {:.2}\n\
          normal deviation: mean {:.2}°, p50 {:.2}°, p95 {:.2}°, max {:.2}°; {:.1} % of the area within ε = {}°",
         report.polymesh.path,
@@ -159,6 +159,7 @@ fn summary(report: &InspectReport, poly: &PolyMesh) -> String {
         q.vertices,
         poly.positions.len(),
         100.0 * q.near_rectangles,
+        100.0 * q.near_rectangle_area,
         q.t_junctions,
         a.median,
         a.p90,

@@ -415,11 +415,12 @@ fn summary(report: &Report) -> String {
     let output = report.output.as_ref().map_or(String::new(), |o| {
         let q = &o.quality;
         format!(
-            "\nmesh in {:.2} s: {} polygons, {} vertices, {:.0}% near-rectangles, {} T-junctions; normal deviation mean {:.1}°, p95 {:.1}°, {:.1}% of the area within ε{}",
+            "\nmesh in {:.2} s: {} polygons, {} vertices, {:.0}% near-rectangles ({:.0}% of the area), {} T-junctions; normal deviation mean {:.1}°, p95 {:.1}°, {:.1}% of the area within ε{}",
             o.timings_s.meshing,
             q.polygons,
             q.vertices,
             100.0 * q.near_rectangles,
+            100.0 * q.near_rectangle_area,
             q.t_junctions,
             q.normal_deviation_deg.mean,
             q.normal_deviation_deg.p95,

@@ -351,7 +351,7 @@ fn bench_meshing(
         eprintln!("{e}");
     }
     println!(
-        "  meshing {:.3} s (partition {:.3} s, extraction {:.3} s, refinement {:.3} s: {} splits, collapse {:.3} s) | quality {:.3} s | write {:.3} s | {} polygons, near-rectangles {:.2}, within ε {:.3} | peak RSS {:.0} MiB | digest {digest:016x}",
+        "  meshing {:.3} s (partition {:.3} s, extraction {:.3} s, refinement {:.3} s: {} splits, collapse {:.3} s) | quality {:.3} s | write {:.3} s | {} polygons, near-rectangles {:.2} ({:.2} of the area), within ε {:.3} | peak RSS {:.0} MiB | digest {digest:016x}",
         t_partition + t_extract + t_refine + t_collapse,
         t_partition,
         t_extract,
@@ -362,6 +362,7 @@ fn bench_meshing(
         t_write,
         quality.polygons,
         quality.near_rectangles,
+        quality.near_rectangle_area,
         quality.area_fraction_within_epsilon,
         peak_rss_mib().unwrap_or(f64::NAN),
     );
