@@ -42,7 +42,7 @@ use crate::mesh::TriMesh;
 pub use error::MeshError;
 pub use polygons::load_polygon_mesh;
 pub use repair::{Repairs, repair};
-pub use write::{write_atomically, write_polygon_mesh, write_tri_mesh};
+pub use write::{check_writable, write_atomically, write_polygon_mesh, write_tri_mesh};
 
 /// A mesh as parsed, before any repair.
 #[derive(Clone, Debug, Default, PartialEq)]

@@ -217,6 +217,22 @@ pub fn write_atomically(
     }
 }
 
+/// Checks, before any work is done, that [`write_atomically`] can later write `path`: creates and
+/// removes the temporary file it would use beside `path`. Fails as that write would — a missing or
+/// read-only folder, a path naming no file — and also when `path` is an existing directory.
+/// `path` itself is not touched.
+pub fn check_writable(path: &Path) -> std::io::Result<()> {
+    if path.is_dir() {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::IsADirectory,
+            "the path is a directory",
+        ));
+    }
+    let (temp, file) = create_temp(path)?;
+    drop(file);
+    std::fs::remove_file(&temp)
+}
+
 /// `dir`, or `.` for the empty parent of a bare file name.
 fn folder(dir: &Path) -> &Path {
     if dir.as_os_str().is_empty() {
@@ -251,7 +267,7 @@ fn create_temp(path: &Path) -> std::io::Result<(PathBuf, File)> {
 mod tests {
     use glam::DVec3;
 
-    use super::{write_atomically, write_polygon_mesh, write_tri_mesh};
+    use super::{check_writable, write_atomically, write_polygon_mesh, write_tri_mesh};
     use crate::io::{MeshError, read_raw, repair};
     use crate::mesh::TriMesh;
 
@@ -412,5 +428,26 @@ mod tests {
         write_atomically(&path, |out| out.write_all(b"new")).unwrap();
         assert_eq!(std::fs::read_to_string(&path).unwrap(), "new");
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+    }
+
+    #[test]
+    fn writability_is_checked_without_touching_anything() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("out.txt");
+        check_writable(&path).unwrap();
+        assert!(!path.exists(), "nothing is created");
+        std::fs::write(&path, "kept").unwrap();
+        check_writable(&path).unwrap();
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "kept");
+        assert_eq!(
+            std::fs::read_dir(dir.path()).unwrap().count(),
+            1,
+            "no temporary left"
+        );
+        assert!(check_writable(&dir.path().join("no/such/folder/a.obj")).is_err());
+        assert!(
+            check_writable(dir.path()).is_err(),
+            "a directory is no file"
+        );
     }
 }

@@ -13,7 +13,7 @@ use rectmesh::topology::Topology;
 use serde::Serialize;
 
 use crate::report::InputReport;
-use crate::run::{CliError, check_not_input, write_file};
+use crate::run::{CliError, check_not_input, check_output, write_file};
 
 /// Arguments of `rectmesh inspect`.
 #[derive(Debug, clap::Args)]
@@ -83,6 +83,7 @@ pub fn inspect(args: &InspectArgs, quiet: bool) -> Result<(), CliError> {
     let inputs = [args.polymesh.as_path(), args.reference.as_path()];
     if let Some(path) = &args.report {
         check_not_input(path, &inputs)?;
+        check_output(path)?;
     }
 
     let LoadedMesh {

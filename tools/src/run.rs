@@ -66,6 +66,15 @@ pub(crate) fn check_not_input(output: &Path, inputs: &[&Path]) -> Result<(), Cli
     Ok(())
 }
 
+/// Fails with the error a later write of `path` would give (missing or read-only folder, a
+/// directory in its place), without touching `path`.
+pub(crate) fn check_output(path: &Path) -> Result<(), CliError> {
+    rectmesh::io::check_writable(path).map_err(|source| CliError::Output {
+        path: path.into(),
+        source,
+    })
+}
+
 /// Writes `path` atomically, refusing to overwrite any of `inputs`.
 pub(crate) fn write_file(
     path: &Path,
@@ -580,6 +589,27 @@ pub fn remesh(args: &RemeshArgs, quiet: bool) -> Result<(), CliError> {
     .flatten()
     {
         check_not_input(out, &[&args.input])?;
+    }
+    // Every output can be written: found now rather than after the work.
+    for out in [
+        &args.report,
+        &args.metric_csv,
+        &args.energy_csv,
+        &args.output,
+        &args.polygon_csv,
+        &args.exr,
+    ]
+    .into_iter()
+    .flatten()
+    {
+        check_output(out)?;
+    }
+    if let Some(dir) = &args.png_dir {
+        std::fs::create_dir_all(dir).map_err(|source| CliError::Output {
+            path: dir.clone(),
+            source,
+        })?;
+        check_output(&dir.join("input-iso.png"))?;
     }
     let loaded = rectmesh::io::load(&args.input)?;
     let load_seconds = started.elapsed().as_secs_f64();

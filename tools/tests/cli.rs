@@ -501,6 +501,56 @@ fn remesh_output_rules() {
         assert_eq!(o.status.code(), Some(code), "{args:?}: {}", stderr(&o));
     }
     assert!(d.join("box.obj").exists() && !d.join("x.obj").exists());
+    // An output that cannot be written fails before any work (exit code 4, the path named), so
+    // nothing else is written either.
+    std::fs::create_dir(d.join("a-folder.obj")).unwrap();
+    for args in [
+        &[
+            "remesh",
+            "box.obj",
+            "-o",
+            "ok.obj",
+            "--report",
+            "missing/r.json",
+        ][..],
+        &[
+            "remesh",
+            "box.obj",
+            "-o",
+            "missing/x.obj",
+            "--report",
+            "ok.json",
+        ][..],
+        &[
+            "remesh",
+            "box.obj",
+            "-o",
+            "a-folder.obj",
+            "--report",
+            "ok.json",
+        ][..],
+    ] {
+        let o = rectmesh(args, d);
+        assert_eq!(o.status.code(), Some(4), "{args:?}: {}", stderr(&o));
+        assert!(
+            stderr(&o).contains("missing") || stderr(&o).contains("a-folder"),
+            "{}",
+            stderr(&o)
+        );
+        assert!(!d.join("ok.obj").exists() && !d.join("ok.json").exists());
+    }
+    let o = rectmesh(
+        &[
+            "inspect",
+            "out.off",
+            "--reference",
+            "box.obj",
+            "--report",
+            "missing/r.json",
+        ],
+        d,
+    );
+    assert_eq!(o.status.code(), Some(4), "{}", stderr(&o));
     // --until partition stops before the collapse.
     let o = rectmesh(
         &[
