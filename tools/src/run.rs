@@ -576,32 +576,19 @@ pub fn remesh(args: &RemeshArgs, quiet: bool) -> Result<(), CliError> {
             args.image_size
         )));
     }
-    for out in [
+    // No output over the input, and every output file writable: found now, not after the work.
+    let files = [
         &args.report,
         &args.metric_csv,
         &args.energy_csv,
         &args.output,
         &args.polygon_csv,
         &args.exr,
-        &args.png_dir,
-    ]
-    .into_iter()
-    .flatten()
-    {
+    ];
+    for out in files.into_iter().chain([&args.png_dir]).flatten() {
         check_not_input(out, &[&args.input])?;
     }
-    // Every output can be written: found now rather than after the work.
-    for out in [
-        &args.report,
-        &args.metric_csv,
-        &args.energy_csv,
-        &args.output,
-        &args.polygon_csv,
-        &args.exr,
-    ]
-    .into_iter()
-    .flatten()
-    {
+    for out in files.into_iter().flatten() {
         check_output(out)?;
     }
     if let Some(dir) = &args.png_dir {
