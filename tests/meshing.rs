@@ -568,3 +568,43 @@ fn extraction_after_a_change_equals_a_whole_extraction() {
         assert_eq!(same, *previous, "{name}");
     }
 }
+
+/// The border degree after a change is counted as a whole extraction counts it, also on an
+/// unrepaired facet that repeats a vertex (hosts may hand sessions such meshes).
+#[test]
+fn extraction_after_a_change_counts_degenerate_facets_alike() {
+    use rectmesh::meshing::extract::{extract, extract_after_change};
+    use rectmesh::meshing::partition::Partition;
+    use rectmesh::topology::Topology;
+    // A strip of four triangles and a facet [1, 0, 0].
+    let positions = (0..6)
+        .map(|i| glam::DVec3::new(f64::from(i / 2), f64::from(i % 2), 0.0))
+        .collect();
+    let mesh = TriMesh {
+        positions,
+        triangles: vec![[0, 2, 1], [1, 2, 3], [2, 4, 3], [3, 4, 5], [1, 0, 0]],
+    };
+    let topology = Topology::new(&mesh);
+    let partition = |labels: Vec<u32>| Partition {
+        region_generator: vec![0; 1 + *labels.iter().max().unwrap() as usize],
+        region_seed: vec![0; 1 + *labels.iter().max().unwrap() as usize],
+        region_of_facet: labels,
+        ..Partition::default()
+    };
+    let before = partition(vec![0, 0, 1, 1, 2]);
+    let after = partition(vec![0, 1, 1, 1, 2]);
+    let (p, t) = (&mesh.positions, &mesh.triangles);
+    let previous = extract(p, t, &topology, &before);
+    let whole = extract(p, t, &topology, &after);
+    let local = extract_after_change(
+        p,
+        t,
+        &topology,
+        &after,
+        &before.region_of_facet,
+        &previous,
+        &[],
+    );
+    assert_eq!(local.border_degree, whole.border_degree);
+    assert_eq!(local, whole);
+}

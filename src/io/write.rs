@@ -219,14 +219,22 @@ pub fn write_atomically(
 
 /// Checks, before any work is done, that [`write_atomically`] can later write `path`: creates and
 /// removes the temporary file it would use beside `path`. Fails as that write would — a missing or
-/// read-only folder, a path naming no file — and also when `path` is an existing directory.
+/// read-only folder, a path naming no file or ending with a separator, an existing directory in
+/// its place (a symbolic link to one is fine: the write replaces the link).
 /// `path` itself is not touched.
 pub fn check_writable(path: &Path) -> std::io::Result<()> {
-    if path.is_dir() {
-        return Err(std::io::Error::new(
-            std::io::ErrorKind::IsADirectory,
-            "the path is a directory",
-        ));
+    let refuse = |kind, why: &str| Err(std::io::Error::new(kind, why.to_string()));
+    // The write's rename would fail on a path ending with a separator, after all the work.
+    let last = path.as_os_str().as_encoded_bytes().last().copied();
+    if last == Some(b'/') || last == Some(std::path::MAIN_SEPARATOR as u8) {
+        return refuse(
+            std::io::ErrorKind::InvalidInput,
+            "the path ends with a separator",
+        );
+    }
+    // A symbolic link to a folder would be replaced by the write: only a real folder is refused.
+    if std::fs::symlink_metadata(path).is_ok_and(|m| m.is_dir()) {
+        return refuse(std::io::ErrorKind::IsADirectory, "the path is a directory");
     }
     let (temp, file) = create_temp(path)?;
     drop(file);
@@ -448,6 +456,10 @@ mod tests {
         assert!(
             check_writable(dir.path()).is_err(),
             "a directory is no file"
+        );
+        assert!(
+            check_writable(&dir.path().join("out.txt/")).is_err(),
+            "a trailing separator"
         );
     }
 }

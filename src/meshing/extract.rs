@@ -192,16 +192,23 @@ pub fn extract_after_change(
 }
 
 /// The number of border edges (mesh boundary or between two regions) at vertex `v`.
+///
+/// Counted as [`extract`]'s facet pass counts it, also on facets that repeat a vertex (a facet
+/// listed twice around `v` is read once; an edge from `v` to itself counts twice).
 fn border_degree(triangles: &[[u32; 3]], topology: &Topology, region: &[u32], v: u32) -> u32 {
     let mut degree = 0;
+    let mut last = NO_FACET;
     for f in facets_around(topology, v) {
+        if std::mem::replace(&mut last, f) == f {
+            continue;
+        }
         let t = &triangles[f as usize];
         for i in 0..3 {
             let k = topology.neighbors[f as usize][i];
-            let incident = t[i] == v || t[(i + 1) % 3] == v;
+            let ends = u32::from(t[i] == v) + u32::from(t[(i + 1) % 3] == v);
             let counted = k == NO_FACET || f < k;
-            if incident && counted && (k == NO_FACET || region[k as usize] != region[f as usize]) {
-                degree += 1;
+            if counted && (k == NO_FACET || region[k as usize] != region[f as usize]) {
+                degree += ends;
             }
         }
     }

@@ -75,6 +75,36 @@ pub(crate) fn check_output(path: &Path) -> Result<(), CliError> {
     })
 }
 
+/// Fails with the error a later `create_dir_all(dir)` and write into it would give, creating
+/// nothing: an existing `dir` must be a writable folder; otherwise its nearest existing ancestor.
+pub(crate) fn check_folder(dir: &Path) -> Result<(), CliError> {
+    let not_folder = |path: &Path| CliError::Output {
+        path: path.into(),
+        source: std::io::Error::new(std::io::ErrorKind::NotADirectory, "not a folder"),
+    };
+    let mut missing = None;
+    for at in dir.ancestors() {
+        let at = if at.as_os_str().is_empty() {
+            Path::new(".")
+        } else {
+            at
+        };
+        if at.exists() {
+            if !at.is_dir() {
+                return Err(not_folder(at));
+            }
+            // A probe beside the first missing folder (which cannot exist), or inside `dir`.
+            let probe = missing.map_or_else(
+                || at.join("input-iso.png"),
+                |name: &std::ffi::OsStr| at.join(name),
+            );
+            return check_output(&probe);
+        }
+        missing = at.file_name();
+    }
+    Ok(())
+}
+
 /// Writes `path` atomically, refusing to overwrite any of `inputs`.
 pub(crate) fn write_file(
     path: &Path,
@@ -588,15 +618,15 @@ pub fn remesh(args: &RemeshArgs, quiet: bool) -> Result<(), CliError> {
     for out in files.into_iter().chain([&args.png_dir]).flatten() {
         check_not_input(out, &[&args.input])?;
     }
+    // Files inside a --png-dir that does not exist yet are written after the pictures make it.
+    let pending = args.png_dir.as_ref().filter(|d| !d.exists());
     for out in files.into_iter().flatten() {
-        check_output(out)?;
+        if !pending.is_some_and(|d| out.starts_with(d)) {
+            check_output(out)?;
+        }
     }
     if let Some(dir) = &args.png_dir {
-        std::fs::create_dir_all(dir).map_err(|source| CliError::Output {
-            path: dir.clone(),
-            source,
-        })?;
-        check_output(&dir.join("input-iso.png"))?;
+        check_folder(dir)?;
     }
     let loaded = rectmesh::io::load(&args.input)?;
     let load_seconds = started.elapsed().as_secs_f64();

@@ -551,6 +551,34 @@ fn remesh_output_rules() {
         d,
     );
     assert_eq!(o.status.code(), Some(4), "{}", stderr(&o));
+    // A path ending with a separator would fail at the write's rename: refused up front too.
+    let o = rectmesh(
+        &["remesh", "box.obj", "-o", "ok.obj", "--report", "ok.json/"],
+        d,
+    );
+    assert_eq!(o.status.code(), Some(4), "{}", stderr(&o));
+    assert!(!d.join("ok.obj").exists());
+    // A failed run creates no --png-dir; a report may go into the one the pictures create.
+    let o = rectmesh(
+        &["remesh", "no-such.obj", "--png-dir", "pics", "-o", "ok.obj"],
+        d,
+    );
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    assert!(!d.join("pics").exists());
+    let o = rectmesh(
+        &[
+            "remesh",
+            "box.obj",
+            "--png-dir",
+            "pics",
+            "--report",
+            "pics/r.json",
+            "--quiet",
+        ],
+        d,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(d.join("pics/r.json").exists() && d.join("pics/mesh-iso.png").exists());
     // --until partition stops before the collapse.
     let o = rectmesh(
         &[
