@@ -552,23 +552,6 @@ pub struct EditOutcome {
     pub change: Change,
 }
 
-/// Where a batch of operator evaluations runs.
-///
-/// The greedy loop pops one operator at a time; between two applications it re-costs the
-/// operators the change made dirty (bounds, mostly) and the exact costs of the bounds that reach
-/// the top. Spreading those small batches over the pool cost more than it saved on the 2-core
-/// machine (rocker-arm, 2026-12-21: decomposition 5.6–6.0 s on this thread against 7.4–7.6 s
-/// spread, with 1.4–1.7 s of system time spent waking the other thread; amo 29.5 s against
-/// 31.8 s), so the loop evaluates on its own thread, and only the large one-off batches (filling
-/// the queue, an α change, an edit) are spread.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Spread {
-    /// On the current rayon pool, in chunks.
-    Pool,
-    /// On the calling thread.
-    Here,
-}
-
 /// The greedy optimisation state: generators, coverage, vertex coverage, energies and the queue.
 #[derive(Clone, Debug)]
 pub struct Greedy {
@@ -671,7 +654,7 @@ impl Greedy {
     pub fn new(input: &DecompositionInput<'_>, params: DecompositionParams) -> Self {
         let mut greedy = Self::empty(input, params);
         let all: Vec<Operator> = (0..greedy.placed.len() as u32).map(Operator::Add).collect();
-        greedy.recost(input, &all, true, Spread::Pool);
+        greedy.recost(input, &all, true);
         greedy.fill = (greedy.recosted, greedy.bounded);
         greedy
     }
@@ -702,7 +685,7 @@ impl Greedy {
         }
         greedy.scratch = scratch;
         let ops = greedy.all_operators();
-        greedy.recost(input, &ops, true, Spread::Pool);
+        greedy.recost(input, &ops, true);
         greedy.fill = (greedy.recosted, greedy.bounded);
         greedy
     }
@@ -719,14 +702,14 @@ impl Greedy {
         self.heap.clear();
         self.converged = false;
         let ops = self.all_operators();
-        self.recost(input, &ops, true, Spread::Pool);
+        self.recost(input, &ops, true);
     }
 
     /// Brings the state up to date with an edit of the surface (`notes/algorithm.md` §7) and
     /// resumes: `input` is the surface after the edit, `edit` says what changed.
     ///
     /// Only the facets whose construction flood may have changed are flooded again
-    /// (`reflood_set`); the candidates they induce are rebuilt and every other candidate keeps
+    /// ([`reflood_set`]); the candidates they induce are rebuilt and every other candidate keeps
     /// its sets, sums and queue entries, so the candidates equal those of a fresh start on `input`.
     /// Placed generators of rebuilt candidates are removed on their old sets (a moved vertex is
     /// covered by rebuilt candidates only, so every remaining view is current) and re-added as the
@@ -816,14 +799,14 @@ impl Greedy {
         }
         near.sort_unstable();
         near.dedup();
-        self.retain_touching(input, &change.vertices, false, &mut near, Spread::Pool);
+        self.retain_touching(input, &change.vertices, false, &mut near);
         dirty.extend(near);
         let rebuilt_count = fresh.len();
         dirty.extend(fresh);
         dirty.sort_unstable();
         dirty.dedup();
         let ops = self.operators_of(&dirty);
-        self.recost(input, &ops, true, Spread::Pool);
+        self.recost(input, &ops, true);
         self.converged = false;
         EditOutcome {
             reflooded: reflood.len(),
@@ -1534,17 +1517,10 @@ impl Greedy {
             && self.params.energy.kappa >= 0.0
     }
 
-    /// Costs `ops` and pushes the feasible ones with the current version stamps: exactly, or,
-    /// where `bounds` allows and the mode does, additions and relocations with their lower bounds
-    /// (the relocations of one generator share its deletion's evaluation). On the current rayon
-    /// pool with `spread` ([`Spread::Pool`]), on this thread otherwise.
-    fn recost(
-        &mut self,
-        input: &DecompositionInput<'_>,
-        ops: &[Operator],
-        bounds: bool,
-        spread: Spread,
-    ) {
+    /// Costs `ops` in parallel and pushes the feasible ones with the current version stamps:
+    /// exactly, or, where `bounds` allows and the mode does, additions and relocations with their
+    /// lower bounds (the relocations of one generator share its deletion's evaluation).
+    fn recost(&mut self, input: &DecompositionInput<'_>, ops: &[Operator], bounds: bool) {
         let bounds = bounds && self.bounds_valid();
         // Work items: one operator, or a placed generator with its deletion (if asked for, by
         // index into `ops`) and relocations (index, target).
@@ -1620,7 +1596,7 @@ impl Greedy {
             .len()
             .div_ceil(rayon::current_num_threads())
             .clamp(1, 8);
-        let costs: Vec<(usize, f64, bool, bool)> = if work.len() <= 1 || spread == Spread::Here {
+        let costs: Vec<(usize, f64, bool, bool)> = if work.len() <= 1 {
             cost_chunk(&work)
         } else {
             work.par_chunks(chunk).flat_map_iter(cost_chunk).collect()
@@ -1821,7 +1797,7 @@ impl Greedy {
         // recomputed bound would be at least the key it replaces, itself at most the new cost.
         // Such a candidate needs no version bump and no re-costing (amo: about a third of them).
         let keep_pure = change.removed.is_none() && self.bounds_valid();
-        self.retain_touching(input, &change.vertices, keep_pure, &mut dirty, Spread::Here);
+        self.retain_touching(input, &change.vertices, keep_pure, &mut dirty);
         self.operators_of(&dirty)
     }
 
@@ -1833,42 +1809,40 @@ impl Greedy {
         vertices: &[u32],
         keep_pure: bool,
         dirty: &mut Vec<u32>,
-        spread: Spread,
     ) {
         self.touched.clear();
         for &w in vertices {
             self.touched.insert(self.order.vertices.rank(w));
         }
         let this = &*self;
-        let meets_chunk = |chunk: &[u32]| {
-            let mut scratch = this.pool.take(input);
-            let meets: Vec<bool> = chunk
-                .iter()
-                .map(|&o| {
-                    let sets = match &this.sets[o as usize] {
-                        Some(sets) => SetsRef::Cached(sets),
-                        None => this.cache.get(
-                            input,
-                            &this.order,
-                            o,
-                            this.candidates.list[o as usize].facet,
-                            &mut scratch,
-                        ),
-                    };
-                    // The lowered set is scanned only for candidates the change touched.
-                    let may_keep_keys =
-                        keep_pure && this.pure[o as usize] && !this.placed[o as usize];
-                    sets.vertices.meets(&this.touched)
-                        && (!may_keep_keys || sets.vertices.meets(&this.lowered))
-                })
-                .collect();
-            this.pool.give_back(scratch);
-            meets
-        };
-        let meets: Vec<bool> = match spread {
-            Spread::Pool => dirty.par_chunks(32).flat_map_iter(meets_chunk).collect(),
-            Spread::Here => meets_chunk(dirty),
-        };
+        let meets: Vec<bool> = dirty
+            .par_chunks(32)
+            .flat_map_iter(|chunk| {
+                let mut scratch = this.pool.take(input);
+                let meets: Vec<bool> = chunk
+                    .iter()
+                    .map(|&o| {
+                        let sets = match &this.sets[o as usize] {
+                            Some(sets) => SetsRef::Cached(sets),
+                            None => this.cache.get(
+                                input,
+                                &self.order,
+                                o,
+                                this.candidates.list[o as usize].facet,
+                                &mut scratch,
+                            ),
+                        };
+                        // The lowered set is scanned only for candidates the change touched.
+                        let may_keep_keys =
+                            keep_pure && this.pure[o as usize] && !this.placed[o as usize];
+                        sets.vertices.meets(&this.touched)
+                            && (!may_keep_keys || sets.vertices.meets(&this.lowered))
+                    })
+                    .collect();
+                this.pool.give_back(scratch);
+                meets
+            })
+            .collect();
         let mut meets = meets.into_iter();
         dirty.retain(|_| meets.next() == Some(true));
     }
@@ -1919,11 +1893,29 @@ impl Greedy {
                 continue;
             }
             if !entry.exact {
-                // A lower bound reached the top: replace it by the exact cost, on this thread
-                // (see `Spread`). Evaluating operators early would not change which is applied
-                // (always the least exact cost in (key, kind, ids) order, the bounds being no
-                // greater than their costs), but costs evaluations the run may never need.
-                self.recost(input, &[entry.op], false, Spread::Here);
+                // A lower bound reached the top: replace it by the exact cost, together with the
+                // bounds right below it (up to sixteen per thread), in parallel. Evaluating an
+                // operator early does not change which is applied: that is always the least exact
+                // cost in (key, kind, ids) order, the bounds being no greater than their costs.
+                // Most bounds near the top must be evaluated before the next application anyway,
+                // so larger batches waste little (rocker-arm: 88.6 exact evaluations per applied
+                // operator instead of 88.4 with two per thread) and wake the pool less often
+                // (system time 1.1–1.2 s → 0.4–0.6 s, decomposition 3.2–3.7 s → 2.6–3.4 s).
+                let mut batch = vec![entry.op];
+                let wanted = 16 * rayon::current_num_threads();
+                while batch.len() < wanted {
+                    match self.heap.peek() {
+                        Some(next) if !self.is_current(next) => {
+                            self.heap.pop();
+                        }
+                        Some(next) if !next.exact => {
+                            batch.push(next.op);
+                            self.heap.pop();
+                        }
+                        _ => break,
+                    }
+                }
+                self.recost(input, &batch, false);
                 continue;
             }
             let tau = 1e-9 * self.energy().max(1.0);
@@ -1947,7 +1939,7 @@ impl Greedy {
                 conformity_energy: self.conformity_energy,
             });
             let ops = self.dirty_operators(input, &change);
-            self.recost(input, &ops, true, Spread::Here);
+            self.recost(input, &ops, true);
             outcome.changes.push(change);
             outcome.applied += 1;
             if self.heap.len() > 2 * self.compacted_len + 1024 {
