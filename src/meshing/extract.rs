@@ -15,9 +15,12 @@
 //!   edges on one vertex pair), the middle vertex of each such chain.
 //!
 //! Every anchor lies on each region loop through it, so adjacent polygons share their corners and
-//! the mesh is conforming. Each region (a disk, see [`super::partition`](mod@super::partition)) gives one polygon: its
-//! boundary loop, walked in the facets' orientation, reduced to its anchors. Polygon `r` is region
-//! `r`.
+//! the mesh is conforming. Each region (a disk, see [`super::partition`](mod@super::partition))
+//! gives one polygon: its boundary loop, walked in the facets' orientation, reduced to its
+//! anchors. Polygon `r` is region `r`.
+//!
+//! [`extract_after_change`] gives the same result after a change of the partition or of some
+//! vertex positions, walking again only the regions whose facets changed.
 
 use glam::DVec3;
 

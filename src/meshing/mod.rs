@@ -1,10 +1,11 @@
 //! Stage 3: meshing (paper §5).
 //!
-//! [`partition`](mod@partition) floods the surface from the placed generators (an anisotropic discrete Voronoi
-//! partition) and repairs regions into topological disks; [`extract`](mod@extract) builds the polygon mesh
-//! induced by the partition and its meta-vertices; [`collapse`] removes short edges in the local
-//! metric; [`refine`] splits regions that stray beyond ε from their polygon; [`quality`] measures
-//! any polygon mesh against a reference surface.
+//! [`partition`](mod@partition) floods the surface from the placed generators (an anisotropic
+//! discrete Voronoi partition) and repairs regions into topological disks;
+//! [`extract`](mod@extract) builds the polygon mesh induced by the partition and its
+//! meta-vertices; [`collapse`] removes short edges in the local metric; [`refine`] splits regions
+//! that stray beyond ε from their polygon; [`quality`] measures any polygon mesh against a
+//! reference surface.
 pub mod collapse;
 pub mod extract;
 pub mod partition;
@@ -115,8 +116,8 @@ pub const MAX_ZONE_FRACTION: f64 = 0.5;
 /// share the changed corners). The extraction walks again only the regions whose facets changed
 /// ([`extract_after_change`], equal to a whole extraction); its anchor rules and the collapse run
 /// over the whole partition, as in [`mesh`]: they are linear in the polygons' size with small
-/// constants, and give every region far from the change the polygon it had. The partition's repair counts and the
-/// refinement's counts are those of this run. `None` when the zone exceeds
+/// constants, and give every region far from the change the polygon it had. The partition's
+/// repair counts and the refinement's counts are those of this run. `None` when the zone exceeds
 /// [`MAX_ZONE_FRACTION`] or `previous` is not a partition of this surface: run [`mesh`].
 pub fn remesh_after_change(
     input: &DecompositionInput<'_>,
