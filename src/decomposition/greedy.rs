@@ -709,7 +709,7 @@ impl Greedy {
     /// resumes: `input` is the surface after the edit, `edit` says what changed.
     ///
     /// Only the facets whose construction flood may have changed are flooded again
-    /// ([`reflood_set`]); the candidates they induce are rebuilt and every other candidate keeps
+    /// (`reflood_set`); the candidates they induce are rebuilt and every other candidate keeps
     /// its sets, sums and queue entries, so the candidates equal those of a fresh start on `input`.
     /// Placed generators of rebuilt candidates are removed on their old sets (a moved vertex is
     /// covered by rebuilt candidates only, so every remaining view is current) and re-added as the
