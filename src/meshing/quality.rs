@@ -183,6 +183,10 @@ pub fn output_quality(
         })
         .collect();
 
+    // Σ pᵢ × pᵢ₊₁ of each polygon: twice its vector area, and its Newell normal once normalised.
+    let newell: Vec<DVec3> = (0..n)
+        .map(|p| newell_vector(poly.polygon_points(p)))
+        .collect();
     let mut degree_histogram = BTreeMap::new();
     let mut rectangles = 0usize;
     let (mut rectangle_area, mut total_area) = (0.0, 0.0);
@@ -196,7 +200,7 @@ pub fn output_quality(
         let corners = corner.iter().filter(|&&c| c).count();
         *degree_histogram.entry(corners.to_string()).or_insert(0) += 1;
         rectangles += usize::from(*rectangle);
-        let area = 0.5 * newell_vector(poly.polygon_points(p)).length();
+        let area = 0.5 * newell[p].length();
         total_area += area;
         if *rectangle {
             rectangle_area += area;
@@ -220,7 +224,7 @@ pub fn output_quality(
         .filter(|&(&c, &f)| c != NONE && f != NONE && !(c.0 == c.1 && f.0 == f.1 && c.0 == f.0))
         .count();
 
-    let normals: Vec<DVec3> = (0..n).map(|p| poly.newell_normal(p)).collect();
+    let normals: Vec<DVec3> = newell.iter().map(|v| v.normalize_or_zero()).collect();
     let centroids: Vec<DVec3> = geometry.iter().map(|g| g.centroid).collect();
     let nearest = nearest_polygons_near(&centroids, poly, polygon_of_facet);
     let angle_to = |f: usize, p: u32| -> Option<(f64, f64)> {
