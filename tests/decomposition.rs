@@ -425,6 +425,38 @@ fn addition_bounds_never_exceed_exact_costs() {
     assert!(checked > 1000, "{checked}");
 }
 
+/// The queue's invariant at every state of lazy runs: each feasible operator has a current entry,
+/// exact keys are the costs and the other keys (bounds, deferred bounds) at most the costs. Checks
+/// too that deferred bounds were used, so that the check covers them.
+#[test]
+fn queue_keys_are_exact_or_lower_bounds_throughout() {
+    for (mesh, epsilon) in [
+        (shape(Shape::Saddle, 16, 0.3), 15.0),
+        (shape(Shape::Torus, 14, 0.3), 10.0),
+    ] {
+        let p = prepared(mesh, epsilon);
+        let input = p.input();
+        let mut g = Greedy::new(&input, params(0.5));
+        let mut states = 0;
+        while !g.converged() {
+            let violations = g.queue_violations(&input);
+            assert!(
+                violations.is_empty(),
+                "{:?}",
+                &violations[..violations.len().min(5)]
+            );
+            g.step(&input, 1);
+            states += 1;
+        }
+        assert!(g.queue_violations(&input).is_empty());
+        assert!(
+            states > 10 && g.deferred() > 0,
+            "{states} states, {} deferred",
+            g.deferred()
+        );
+    }
+}
+
 /// Checks the tracked energies against a from-scratch evaluation and that no single operator
 /// lowers E.
 fn assert_exact_and_locally_optimal(

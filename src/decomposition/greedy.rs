@@ -193,8 +193,22 @@ struct Entry {
     key: f64,
     op: Operator,
     versions: (u32, u32),
-    /// The key is the exact cost (else a lower bound of it).
-    exact: bool,
+    /// What the key is.
+    kind: KeyKind,
+}
+
+/// What a queue key is: the exact cost, or a lower bound of it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum KeyKind {
+    /// The exact cost.
+    Exact,
+    /// A lower bound computed in the current state ([`Greedy::add_bound`],
+    /// [`Greedy::relocation_bounds`]).
+    Bound,
+    /// A pure addition bound of an earlier state lowered by what the applications since could
+    /// have taken off it ([`Greedy::dirty_operators`]): a looser bound, recomputed as a `Bound`
+    /// when it reaches the top.
+    Deferred,
 }
 
 impl Entry {
@@ -593,8 +607,14 @@ pub struct Greedy {
     /// Such keys stay lower bounds after an addition that lowers no ⌊w⌋ on V₂(o) (see
     /// [`Greedy::dirty_operators`]). Reset to true with o's version.
     pure: Vec<bool>,
-    /// The vertex ranks whose ⌊w⌋ the last application lowered.
+    /// The vertex ranks whose ⌊w⌋ the last application lowered ...
     lowered: RankBitmap,
+    /// ... and by how much, per rank (0 elsewhere).
+    floor_drop: Vec<f64>,
+    /// The ranks with a nonzero `floor_drop`.
+    dropped: Vec<u32>,
+    /// Per unplaced candidate o with `pure[o]`, the key of its current add(o) entry.
+    add_key: Vec<f64>,
     targets: Vec<Vec<u32>>,
     sources: Vec<Vec<u32>>,
     heap: BinaryHeap<Entry>,
@@ -607,6 +627,8 @@ pub struct Greedy {
     recosted: usize,
     /// Lower bounds pushed instead of exact evaluations so far (lazy mode).
     bounded: usize,
+    /// Deferred bounds pushed so far (lazy mode).
+    deferred: usize,
     /// (`recosted`, `bounded`) when the constructor had filled the queue.
     fill: (usize, usize),
     /// ⌊w⌋ per vertex *rank*: a lower bound of E_f(w; N_w ∪ {o}) − E_f(w) for any added candidate
@@ -805,7 +827,7 @@ impl Greedy {
         dirty.extend(fresh);
         dirty.sort_unstable();
         dirty.dedup();
-        let ops = self.operators_of(&dirty);
+        let ops = self.operators_of(&dirty, None);
         self.recost(input, &ops, true);
         self.converged = false;
         EditOutcome {
@@ -970,6 +992,9 @@ impl Greedy {
             version: vec![0; nc],
             pure: vec![true; nc],
             lowered: RankBitmap::new(nv),
+            floor_drop: vec![0.0; nv],
+            dropped: Vec::new(),
+            add_key: vec![0.0; nc],
             targets: vec![Vec::new(); nc],
             sources: vec![Vec::new(); nc],
             heap: BinaryHeap::new(),
@@ -979,6 +1004,7 @@ impl Greedy {
             converged: false,
             recosted: 0,
             bounded: 0,
+            deferred: 0,
             fill: (0, 0),
             add_floor: vec![0.0; nv],
             add_floor_blocks: vec![0.0; blocks],
@@ -1058,6 +1084,12 @@ impl Greedy {
     /// Lower bounds pushed in place of exact evaluations so far (lazy mode; 0 in eager mode).
     pub fn bounded(&self) -> usize {
         self.bounded
+    }
+
+    /// Deferred bounds pushed so far (lazy mode; 0 in eager mode): addition keys lowered by what
+    /// an application could have taken off them instead of being recomputed.
+    pub fn deferred(&self) -> usize {
+        self.deferred
     }
 
     /// Exact evaluations since the constructor filled the queue.
@@ -1613,22 +1645,35 @@ impl Greedy {
             {
                 self.pure[o as usize] = false;
             }
-            let (a, b) = op.ids();
-            let versions = (
-                self.version[a as usize],
-                if b == u32::MAX {
-                    0
-                } else {
-                    self.version[b as usize]
-                },
-            );
-            self.heap.push(Entry {
-                key,
-                op,
-                versions,
-                exact,
-            });
+            if let Operator::Add(o) = op {
+                self.add_key[o as usize] = key;
+            }
+            let kind = if exact {
+                KeyKind::Exact
+            } else {
+                KeyKind::Bound
+            };
+            self.push(key, op, kind);
         }
+    }
+
+    /// Pushes `op` with `key` and the current version stamps.
+    fn push(&mut self, key: f64, op: Operator, kind: KeyKind) {
+        let (a, b) = op.ids();
+        let versions = (
+            self.version[a as usize],
+            if b == u32::MAX {
+                0
+            } else {
+                self.version[b as usize]
+            },
+        );
+        self.heap.push(Entry {
+            key,
+            op,
+            versions,
+            kind,
+        });
     }
 
     fn is_current(&self, e: &Entry) -> bool {
@@ -1730,6 +1775,9 @@ impl Greedy {
         change.vertices.dedup();
         self.applications += 1;
         self.lowered.clear();
+        for r in self.dropped.drain(..) {
+            self.floor_drop[r as usize] = 0.0;
+        }
         let mut blocks: Vec<u32> = Vec::with_capacity(change.vertices.len());
         for &w in &change.vertices {
             let rank = self.order.vertices.rank(w);
@@ -1747,6 +1795,8 @@ impl Greedy {
             let floor = addition_floor(e, state.cover.len());
             if floor < self.add_floor[rank as usize] {
                 self.lowered.insert(rank);
+                self.floor_drop[rank as usize] = self.add_floor[rank as usize] - floor;
+                self.dropped.push(rank);
             }
             self.add_floor[rank as usize] = floor;
         }
@@ -1796,30 +1846,37 @@ impl Greedy {
         // on V₂(o) is no lower; the sums run in the same order over no smaller terms, so each
         // recomputed bound would be at least the key it replaces, itself at most the new cost.
         // Such a candidate needs no version bump and no re-costing (amo: about a third of them).
+        //
+        // The other pure ones are not re-costed either: by the same argument a recomputed bound
+        // would be at least the key in the queue minus α·Σ_{w ∈ V₂(o)} (how much ⌊w⌋ fell), so
+        // that is pushed instead, as a deferred bound (a slack of 10⁻⁹ covers its rounding), and
+        // recomputed only if it reaches the top (rocker-arm: 589 bounds per applied operator
+        // become 355 bounds and 273 deferred ones).
         let keep_pure = change.removed.is_none() && self.bounds_valid();
-        self.retain_touching(input, &change.vertices, keep_pure, &mut dirty);
-        self.operators_of(&dirty)
+        let drops = self.retain_touching(input, &change.vertices, keep_pure, &mut dirty);
+        self.operators_of(&dirty, keep_pure.then_some(&drops[..]))
     }
 
     /// Keeps the candidates of `dirty` whose V₂ meets `vertices`; with `keep_pure`, drops too the
-    /// unplaced candidates with pure keys whose V₂ misses the ranks where ⌊w⌋ was lowered.
+    /// unplaced candidates with pure keys whose V₂ misses the ranks where ⌊w⌋ was lowered, and
+    /// returns for each kept one Σ_{w ∈ V₂} of how much ⌊w⌋ fell (0 without `keep_pure`).
     fn retain_touching(
         &mut self,
         input: &DecompositionInput<'_>,
         vertices: &[u32],
         keep_pure: bool,
         dirty: &mut Vec<u32>,
-    ) {
+    ) -> Vec<f64> {
         self.touched.clear();
         for &w in vertices {
             self.touched.insert(self.order.vertices.rank(w));
         }
         let this = &*self;
-        let meets: Vec<bool> = dirty
+        let meets: Vec<(bool, f64)> = dirty
             .par_chunks(32)
             .flat_map_iter(|chunk| {
                 let mut scratch = this.pool.take(input);
-                let meets: Vec<bool> = chunk
+                let meets: Vec<(bool, f64)> = chunk
                     .iter()
                     .map(|&o| {
                         let sets = match &this.sets[o as usize] {
@@ -1833,30 +1890,69 @@ impl Greedy {
                             ),
                         };
                         // The lowered set is scanned only for candidates the change touched.
-                        let may_keep_keys =
-                            keep_pure && this.pure[o as usize] && !this.placed[o as usize];
-                        sets.vertices.meets(&this.touched)
-                            && (!may_keep_keys || sets.vertices.meets(&this.lowered))
+                        if !sets.vertices.meets(&this.touched) {
+                            return (false, 0.0);
+                        }
+                        if !keep_pure {
+                            return (true, 0.0);
+                        }
+                        let mut drop = 0.0;
+                        let mut lowered = false;
+                        for (b, mask) in sets.vertices.blocks() {
+                            let hit = mask & this.lowered.word(b);
+                            if hit != 0 {
+                                lowered = true;
+                                for bit in Bits(hit) {
+                                    drop += this.floor_drop[(b << 6 | bit) as usize];
+                                }
+                            }
+                        }
+                        let may_keep_keys = this.pure[o as usize] && !this.placed[o as usize];
+                        (!may_keep_keys || lowered, drop)
                     })
                     .collect();
                 this.pool.give_back(scratch);
                 meets
             })
             .collect();
+        let mut drops = Vec::with_capacity(dirty.len());
         let mut meets = meets.into_iter();
-        dirty.retain(|_| meets.next() == Some(true));
+        dirty.retain(|_| {
+            let (keep, drop) = meets.next().unwrap_or((false, 0.0));
+            if keep {
+                drops.push(drop);
+            }
+            keep
+        });
+        drops
     }
 
     /// Invalidates the queue entries of the sorted candidates `dirty` (a version bump) and returns
     /// their operators: toggles, the relocations of placed ones, and relocations onto them.
-    fn operators_of(&mut self, dirty: &[u32]) -> Vec<Operator> {
+    fn operators_of(&mut self, dirty: &[u32], drops: Option<&[f64]>) -> Vec<Operator> {
+        let deferrable: Vec<Option<f64>> = dirty
+            .iter()
+            .enumerate()
+            .map(|(i, &o)| {
+                let pure = self.pure[o as usize] && !self.placed[o as usize];
+                drops
+                    .filter(|_| pure)
+                    .map(|d| self.params.energy.alpha * d[i])
+            })
+            .collect();
         for &o in dirty {
             self.version[o as usize] = self.version[o as usize].wrapping_add(1);
             self.pure[o as usize] = true;
         }
         let mut ops = Vec::new();
-        for &o in dirty {
-            if self.placed[o as usize] {
+        for (&o, &deferred) in dirty.iter().zip(&deferrable) {
+            if let Some(drop) = deferred {
+                let old = self.add_key[o as usize];
+                let key = old - drop - 1e-9 * (1.0 + old.abs() + drop);
+                self.add_key[o as usize] = key;
+                self.deferred += 1;
+                self.push(key, Operator::Add(o), KeyKind::Deferred);
+            } else if self.placed[o as usize] {
                 ops.push(Operator::Delete(o));
                 ops.extend(
                     self.targets[o as usize]
@@ -1892,7 +1988,27 @@ impl Greedy {
             if !self.is_current(&entry) {
                 continue;
             }
-            if !entry.exact {
+            if entry.kind == KeyKind::Deferred {
+                // A deferred bound reached the top: recompute the bounds, with the deferred
+                // entries right below it.
+                let mut batch = vec![entry.op];
+                let wanted = 16 * rayon::current_num_threads();
+                while batch.len() < wanted {
+                    match self.heap.peek() {
+                        Some(next) if !self.is_current(next) => {
+                            self.heap.pop();
+                        }
+                        Some(next) if next.kind == KeyKind::Deferred => {
+                            batch.push(next.op);
+                            self.heap.pop();
+                        }
+                        _ => break,
+                    }
+                }
+                self.recost(input, &batch, true);
+                continue;
+            }
+            if entry.kind != KeyKind::Exact {
                 // A lower bound reached the top: replace it by the exact cost, together with the
                 // bounds right below it (up to sixteen per thread), in parallel. Evaluating an
                 // operator early does not change which is applied: that is always the least exact
@@ -1901,21 +2017,30 @@ impl Greedy {
                 // so larger batches waste little (rocker-arm: 88.6 exact evaluations per applied
                 // operator instead of 88.4 with two per thread) and wake the pool less often
                 // (system time 1.1–1.2 s → 0.4–0.6 s, decomposition 3.2–3.7 s → 2.6–3.4 s).
+                // Deferred bounds among them are only recomputed as bounds.
                 let mut batch = vec![entry.op];
+                let mut deferred = Vec::new();
                 let wanted = 16 * rayon::current_num_threads();
-                while batch.len() < wanted {
+                while batch.len() + deferred.len() < wanted {
                     match self.heap.peek() {
                         Some(next) if !self.is_current(next) => {
                             self.heap.pop();
                         }
-                        Some(next) if !next.exact => {
-                            batch.push(next.op);
+                        Some(next) if next.kind != KeyKind::Exact => {
+                            if next.kind == KeyKind::Deferred {
+                                deferred.push(next.op);
+                            } else {
+                                batch.push(next.op);
+                            }
                             self.heap.pop();
                         }
                         _ => break,
                     }
                 }
                 self.recost(input, &batch, false);
+                if !deferred.is_empty() {
+                    self.recost(input, &deferred, true);
+                }
                 continue;
             }
             let tau = 1e-9 * self.energy().max(1.0);
@@ -1983,6 +2108,35 @@ impl Greedy {
         while !self.converged {
             self.step(input, usize::MAX);
         }
+    }
+
+    /// The queue's invariant, checked from scratch (for tests on small meshes; one exact
+    /// evaluation per queue entry): every feasible operator has a current entry, an exact key
+    /// equals the operator's cost and any other key is at most it. Returns the violations.
+    pub fn queue_violations(&self, input: &DecompositionInput<'_>) -> Vec<String> {
+        let mut scratch = FloodScratch::new(input.geometry.len(), input.positions.len());
+        let alpha = self.params.energy.alpha;
+        let mut seen = std::collections::HashSet::new();
+        let mut violations = Vec::new();
+        for e in self.heap.iter().filter(|e| self.is_current(e)) {
+            seen.insert(e.op);
+            let cost = self.evaluate(input, e.op, &mut scratch).total(alpha);
+            let holds = match e.kind {
+                KeyKind::Exact => e.key == cost,
+                KeyKind::Bound | KeyKind::Deferred => e.key <= cost,
+            };
+            if !holds {
+                violations.push(format!("{:?} {:?} key {} cost {cost}", e.op, e.kind, e.key));
+            }
+        }
+        if !self.converged {
+            for op in self.all_operators() {
+                if !seen.contains(&op) {
+                    violations.push(format!("{op:?} has no current entry"));
+                }
+            }
+        }
+        violations
     }
 
     /// The cheapest feasible operator evaluated from scratch over every add, delete and relocation

@@ -218,7 +218,7 @@ fn main() {
         let counts = greedy.counts();
         let applied = counts.add + counts.delete + counts.relocate;
         println!(
-            "  decomposition ({recosting:?}) {:.3} s (candidates {:.3} s: {} candidates) | {} generators | applied add {} delete {} relocate {} | exact re-costs per applied operator {:.1} (lower bounds {:.1}) | E_v {} E_f {:.3} | peak RSS {:.0} MiB",
+            "  decomposition ({recosting:?}) {:.3} s (candidates {:.3} s: {} candidates) | {} generators | applied add {} delete {} relocate {} | exact re-costs per applied operator {:.1} (lower bounds {:.1}, deferred {:.1}) | E_v {} E_f {:.3} | peak RSS {:.0} MiB",
             decomposition,
             setup,
             greedy.candidates().len(),
@@ -228,6 +228,7 @@ fn main() {
             counts.relocate,
             greedy.recosted_after_fill() as f64 / applied.max(1) as f64,
             greedy.bounded_after_fill() as f64 / applied.max(1) as f64,
+            greedy.deferred() as f64 / applied.max(1) as f64,
             greedy.coverage_energy(),
             greedy.conformity_energy(),
             peak_rss_mib().unwrap_or(f64::NAN),
