@@ -455,6 +455,26 @@ struct DeletionChanges {
     changes: Box<[f64]>,
 }
 
+/// The vertex changes of a relocation g → t over V₂(t) (in rank order), E_f(w) with g removed and
+/// t added minus E_f(w) now (0 where t's view is out of zone and w zone-free), with per-block
+/// stamps as in [`AdditionSums`]: a vertex's change depends only on its own state, g and t, so a
+/// block's values hold while its stamp does. (rocker-arm: 47,000 exact relocation evaluations of
+/// only 1,248 distinct pairs.)
+#[derive(Clone, Debug)]
+struct RelocationChanges {
+    stamps: Box<[u64]>,
+    changes: Box<[f64]>,
+}
+
+impl RelocationChanges {
+    fn new(vertices: &BlockSet) -> Self {
+        RelocationChanges {
+            stamps: vec![u64::MAX; vertices.block_count()].into(),
+            changes: vec![0.0; vertices.len()].into(),
+        }
+    }
+}
+
 /// Per-candidate cached sums ([`AdditionSums`], [`DeletionChanges`]), refreshed by the parallel
 /// evaluations: each candidate is evaluated by one work item at a time, so its lock is never
 /// contended.
@@ -584,6 +604,9 @@ pub struct Greedy {
     addition_sums: SumCache<AdditionSums>,
     /// Per placed generator, the per-vertex changes of its deletion ([`DeletionChanges`]).
     deletion_changes: SumCache<DeletionChanges>,
+    /// Per unplaced candidate t, the vertex changes of the relocations g → t evaluated exactly,
+    /// by source g ([`RelocationChanges`]).
+    relocation_changes: SumCache<Vec<(u32, RelocationChanges)>>,
     /// Per block of 64 vertex ranks, the number of applications when a vertex of it last changed
     /// state (0: never).
     block_stamp: Vec<u64>,
@@ -939,6 +962,8 @@ impl Greedy {
         self.cache.sets = cells;
         self.addition_sums = addition_sums;
         self.deletion_changes = deletion_changes;
+        // Relocation changes are not carried over (their sources are renumbered too).
+        self.relocation_changes = SumCache::new(nc);
         self.placed = placed;
         self.sets = sets;
         self.version = version;
@@ -980,6 +1005,7 @@ impl Greedy {
             cache: SetCache::filled(sets),
             addition_sums: SumCache::new(nc),
             deletion_changes: SumCache::new(nc),
+            relocation_changes: SumCache::new(nc),
             block_stamp: vec![0; blocks],
             applications: 0,
             order,
@@ -1261,18 +1287,44 @@ impl Greedy {
                 conformity: self.addition_conformity(a),
             };
         }
-        if let Some(a) = add {
-            let relocation = rem.is_some();
-            if relocation {
-                scratch.second_vertices.clear();
-            }
-            for (r, view) in a.views(&self.order.positions) {
-                if relocation {
-                    scratch.second_vertices.insert(r);
+        if let (Some(a), Some(g)) = (add, removed) {
+            // A relocation: the vertices of V₂(t) change with g removed and t added. Their
+            // changes are kept per (g, t) and per block ([`RelocationChanges`]); they are summed
+            // in rank order whether reused or not (a zone-free vertex adds +0.0, which leaves the
+            // sum, never −0.0, as it was), so the cost has the same bits as a fresh walk.
+            scratch.second_vertices.clear();
+            let mut slot = self.relocation_changes.0[a.id as usize]
+                .lock()
+                .expect("sum cache");
+            let list = slot.get_or_insert_with(Vec::new);
+            let at = match list.iter().position(|(source, _)| *source == g) {
+                Some(at) => at,
+                None => {
+                    list.push((g, RelocationChanges::new(&a.vertices)));
+                    list.len() - 1
                 }
-                if view.in_zone() || !zone_free(r) {
-                    conformity += eval(r, Some(view));
+            };
+            let cached = &mut list[at].1;
+            let mut at = 0;
+            for (i, (b, mask)) in a.vertices.blocks().enumerate() {
+                let changes = &mut cached.changes[at..at + mask.count_ones() as usize];
+                at += changes.len();
+                let stamp = self.block_stamp[b as usize];
+                let fresh = cached.stamps[i] != stamp;
+                for (c, bit) in changes.iter_mut().zip(Bits(mask)) {
+                    let rank = b << 6 | bit;
+                    scratch.second_vertices.insert(rank);
+                    if fresh {
+                        let view = a.frame.view(a.id, self.order.positions[rank as usize]);
+                        *c = if view.in_zone() || !zone_free(rank) {
+                            eval(rank, Some(view))
+                        } else {
+                            0.0
+                        };
+                    }
+                    conformity += *c;
                 }
+                cached.stamps[i] = stamp;
             }
         }
         if let (Some(g), Some(r)) = (removed, rem) {
@@ -1723,6 +1775,10 @@ impl Greedy {
             change.facets.extend(sets.facet_ids(&self.order));
             change.vertices.extend(sets.vertex_ids(&self.order));
             self.placed[a as usize] = true;
+            // Relocations onto a placed candidate are infeasible: their changes go.
+            *self.relocation_changes.0[a as usize]
+                .get_mut()
+                .expect("sum cache") = None;
             self.placed_count += 1;
             self.sets[a as usize] = Some(sets);
         }
@@ -1761,6 +1817,12 @@ impl Greedy {
         }
         for &t in &std::mem::take(&mut self.targets[r as usize]) {
             self.sources[t as usize].retain(|&s| s != r);
+            if let Some(list) = self.relocation_changes.0[t as usize]
+                .get_mut()
+                .expect("sum cache")
+            {
+                list.retain(|(source, _)| *source != r);
+            }
         }
         change.facets.extend(sets.facet_ids(&self.order));
         change.vertices.extend(sets.vertex_ids(&self.order));
