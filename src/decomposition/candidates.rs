@@ -84,6 +84,8 @@ pub struct FloodScratch {
     pub(crate) vertex_list: Vec<u32>,
     /// The vertex ranks of a generator being removed.
     pub(crate) removed_ranks: crate::decomposition::blockset::RankBitmap,
+    /// ⌊w⌋ in the state without that generator.
+    pub(crate) without_floors: crate::decomposition::greedy::WithoutFloors,
     stack: Vec<u32>,
     /// When set, the floods grow it by every vertex of the facets they accept ([`Candidates`]'
     /// flood extents).
@@ -106,6 +108,7 @@ impl FloodScratch {
             facet_list: Vec::new(),
             vertex_list: Vec::new(),
             removed_ranks: crate::decomposition::blockset::RankBitmap::new(vertices),
+            without_floors: Default::default(),
             stack: Vec::new(),
             extent: None,
         }

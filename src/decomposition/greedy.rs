@@ -548,6 +548,15 @@ fn block_floor_sum(run: &[f64], mask: u64) -> f64 {
     }
 }
 
+/// ⌊w⌋ of the state without a generator g being removed, for the relocation bounds of g: by rank
+/// over the blocks of V₂(g) (the current ⌊w⌋ outside V₂(g)), and per such block the sum over its
+/// 64 ranks, as `add_floor` and `add_floor_blocks` hold them for the current state.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct WithoutFloors {
+    floors: Vec<f64>,
+    blocks: Vec<f64>,
+}
+
 /// A lower bound lowered by a relative 10⁻¹⁰, which covers the rounding of the sums behind it.
 fn with_slack(bound: f64) -> f64 {
     bound - 1e-10 * (1.0 + bound.abs())
@@ -1429,24 +1438,29 @@ impl Greedy {
     /// Σ of ⌊w⌋ over V₂ of `o` (sets `sets`), with the exact block sums of its last evaluation
     /// where they are still valid, and otherwise its own Σ ⌊w⌋ of a block from an earlier bound
     /// where that block's stamp has not moved (on amo 92% of the block sums are reused so), and
-    /// whether any exact block sum was used. `removed` (V₂ ranks of a generator being removed) and
-    /// `floor` (⌊w⌋ in that state, of a vertex given by its rank) serve relocations: blocks
-    /// meeting `removed` always take `floor`. Other blocks are in the current state and read ⌊w⌋
-    /// by rank from `add_floor`.
+    /// whether any exact block sum was used. `removed` serves relocations: blocks meeting the V₂
+    /// ranks of the generator being removed always sum ⌊w⌋ of the state without it, from the
+    /// [`WithoutFloors`]. Other blocks are in the current state and read ⌊w⌋ by rank from
+    /// `add_floor`.
     fn addition_floor_sum(
         &self,
         o: u32,
         sets: &CandidateSets,
-        removed: Option<&RankBitmap>,
-        floor: impl Fn(u32) -> f64,
+        removed: Option<(&RankBitmap, &WithoutFloors)>,
     ) -> (f64, bool) {
         let mut slot = self.addition_sums.0[o as usize].lock().expect("sum cache");
         let s = slot.get_or_insert_with(|| AdditionSums::new(sets.vertices.block_count()));
         let mut total = 0.0;
         let mut used_exact = false;
         for (i, (b, mask)) in sets.vertices.blocks().enumerate() {
-            if removed.is_some_and(|r| r.word(b) & mask != 0) {
-                total += Bits(mask).map(|bit| floor(b << 6 | bit)).sum::<f64>();
+            if let Some((ranks, without)) = removed
+                && ranks.word(b) & mask != 0
+            {
+                total += if mask == u64::MAX {
+                    without.blocks[b as usize]
+                } else {
+                    block_floor_sum(&without.floors[(b as usize) << 6..], mask)
+                };
                 continue;
             }
             let stamp = self.block_stamp[b as usize];
@@ -1507,8 +1521,7 @@ impl Greedy {
             self.candidates.list[o as usize].facet,
             scratch,
         );
-        let (floor, used_exact) =
-            self.addition_floor_sum(o, &sets, None, |_| unreachable!("no removal"));
+        let (floor, used_exact) = self.addition_floor_sum(o, &sets, None);
         (
             with_slack(self.addition_coverage(&sets) as f64 + self.params.energy.alpha * floor),
             !used_exact,
@@ -1562,6 +1575,25 @@ impl Greedy {
         let mut removed_ranks = std::mem::take(&mut scratch.removed_ranks);
         removed_ranks.clear();
         removed_ranks.insert_set(&rem.vertices);
+        // ⌊w⌋ without g over the blocks of V₂(g), once for all targets.
+        let mut without = std::mem::take(&mut scratch.without_floors);
+        let nv = self.add_floor.len();
+        without.floors.resize(nv, 0.0);
+        without.blocks.resize(nv.div_ceil(64), 0.0);
+        for (b, mask) in rem.vertices.blocks() {
+            let base = (b as usize) << 6;
+            let end = (base + 64).min(nv);
+            without.floors[base..end].copy_from_slice(&self.add_floor[base..end]);
+            for bit in Bits(mask) {
+                let rank = base + bit as usize;
+                let state = &self.vertex_state[rank];
+                let e = state.energy + scratch.delta[rank];
+                without.floors[rank] = addition_floor(e, state.cover.len() - 1);
+            }
+            if end - base == 64 {
+                without.blocks[b as usize] = block_floor_sum(&without.floors[base..], u64::MAX);
+            }
+        }
         let alpha = self.params.energy.alpha;
         let bounds = targets
             .iter()
@@ -1575,15 +1607,7 @@ impl Greedy {
                 );
                 let coverage = self.replacement_coverage(&rem, &add, scratch);
                 let (floor, used_exact) =
-                    self.addition_floor_sum(t, &add, Some(&removed_ranks), |rank| {
-                        if scratch.removed_vertices.contains(rank) {
-                            let state = &self.vertex_state[rank as usize];
-                            let e = state.energy + scratch.delta[rank as usize];
-                            addition_floor(e, state.cover.len() - 1)
-                        } else {
-                            self.add_floor[rank as usize]
-                        }
-                    });
+                    self.addition_floor_sum(t, &add, Some((&removed_ranks, &without)));
                 (
                     with_slack(coverage as f64 + alpha * (conformity + floor)),
                     !used_exact,
@@ -1591,6 +1615,7 @@ impl Greedy {
             })
             .collect();
         scratch.removed_ranks = removed_ranks;
+        scratch.without_floors = without;
         (deletion, bounds)
     }
 
