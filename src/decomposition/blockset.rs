@@ -135,6 +135,8 @@ pub struct MeshOrder {
     pub(crate) triangles: Vec<[u32; 3]>,
     /// Vertex positions by vertex rank.
     pub(crate) positions: Vec<glam::DVec3>,
+    /// The box of each facet's three vertices (min, max), by facet rank.
+    pub(crate) boxes: Vec<[glam::DVec3; 2]>,
 }
 
 impl MeshOrder {
@@ -161,6 +163,7 @@ impl MeshOrder {
             neighbors,
             triangles,
             positions: Vec::new(),
+            boxes: Vec::new(),
         };
         order.refresh(input);
         order
@@ -174,6 +177,15 @@ impl MeshOrder {
         self.normals = self.facets.gather(|f| input.geometry[f as usize].normal);
         self.centroids = self.facets.gather(|f| input.geometry[f as usize].centroid);
         self.positions = self.vertices.gather(|v| input.positions[v as usize]);
+        let positions = &self.positions;
+        self.boxes = self
+            .triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|v| positions[v as usize]);
+                [a.min(b).min(c), a.max(b).max(c)]
+            })
+            .collect();
     }
 }
 

@@ -145,11 +145,9 @@ impl LinfFrame {
 #[inline]
 fn grow_extent(order: &MeshOrder, h: u32, extent: &mut Option<(DVec3, DVec3)>) {
     if let Some((lo, hi)) = extent {
-        for v in order.triangles[h as usize] {
-            let p = order.positions[v as usize];
-            *lo = lo.min(p);
-            *hi = hi.max(p);
-        }
+        let [a, b] = order.boxes[h as usize];
+        *lo = lo.min(a);
+        *hi = hi.max(b);
     }
 }
 
