@@ -462,6 +462,22 @@ fn flood_facet<T>(
 ) -> FacetFlood<T> {
     scratch.extent = Some((DVec3::INFINITY, DVec3::NEG_INFINITY));
     covering_ranks(input, order, g, scratch, cov);
+    flood_rest(input, order, g, merge, scratch, cov, verts, keep)
+}
+
+/// [`flood_facet`] after C(g) (facet ranks, in flood order) is in `cov` and the extent tracked in
+/// `scratch` holds its facets.
+#[allow(clippy::too_many_arguments)]
+fn flood_rest<T>(
+    input: &DecompositionInput<'_>,
+    order: &MeshOrder,
+    g: u32,
+    merge: bool,
+    scratch: &mut FloodScratch,
+    cov: &[u32],
+    verts: &mut Vec<u32>,
+    keep: &KeepSets<'_, T>,
+) -> FacetFlood<T> {
     let mine = &input.metrics[g as usize];
     let rep = if merge {
         cov.iter()
@@ -509,7 +525,7 @@ fn net_pass(
     represented: &mut [u32],
     tol: f64,
     cos_normal: f64,
-) -> Vec<u32> {
+) -> (Vec<u32>, Vec<Vec<u32>>) {
     let n = input.geometry.len();
     let nv = input.positions.len();
     let mut facets = facets.to_vec();
@@ -518,17 +534,18 @@ fn net_pass(
         mb.area().total_cmp(&ma.area()).then(a.cmp(&b))
     });
     let mut kept: Vec<u32> = Vec::new();
+    let mut covering: Vec<Vec<u32>> = Vec::new();
     const CHUNK: usize = 512;
     let pool = std::sync::Mutex::new(Vec::new());
     for chunk in facets.chunks(CHUNK) {
         let free = &*represented;
-        let floods: Vec<(u32, Vec<u32>)> = chunk
+        let floods: Vec<(u32, Vec<u32>, Vec<u32>)> = chunk
             .par_chunks(64)
             .flat_map_iter(|part| {
                 let taken = pool.lock().expect("scratch pool").pop();
                 let (mut scratch, mut cov) =
                     taken.unwrap_or_else(|| (FloodScratch::new(n, nv), Vec::new()));
-                let out: Vec<(u32, Vec<u32>)> = part
+                let out: Vec<(u32, Vec<u32>, Vec<u32>)> = part
                     .iter()
                     .filter(|&&f| free[f as usize] == u32::MAX)
                     .map(|&f| {
@@ -548,14 +565,14 @@ fn net_pass(
                                     )
                             })
                             .collect();
-                        (f, matches)
+                        (f, matches, cov.clone())
                     })
                     .collect();
                 pool.lock().expect("scratch pool").push((scratch, cov));
                 out
             })
             .collect();
-        for (f, matches) in floods {
+        for (f, matches, cov) in floods {
             if represented[f as usize] != u32::MAX {
                 continue;
             }
@@ -567,31 +584,39 @@ fn net_pass(
                 }
             }
             kept.push(f);
+            covering.push(cov);
         }
     }
-    kept
+    (kept, covering)
 }
 
 /// The construction floods of an ε-net's kept candidates (generator facets), in parallel, in
-/// increasing facet order.
+/// increasing facet order, from their covering sets `covering` (facet ranks in flood order, as
+/// [`net_pass`] found them; each is dropped once used).
 fn net_floods<T: Send>(
     input: &DecompositionInput<'_>,
     order: &MeshOrder,
     kept: &[u32],
+    covering: Vec<Vec<u32>>,
     keep: &KeepSets<'_, T>,
 ) -> Vec<(u32, FacetFlood<T>)> {
     let n = input.geometry.len();
     let nv = input.positions.len();
-    let mut facets = kept.to_vec();
-    facets.sort_unstable();
+    let mut facets: Vec<(u32, Vec<u32>)> = kept.iter().copied().zip(covering).collect();
+    facets.sort_unstable_by_key(|&(g, _)| g);
     facets
-        .par_iter()
+        .into_par_iter()
         .map_init(
-            || (FloodScratch::new(n, nv), Vec::new(), Vec::new()),
-            |(scratch, cov, verts), &g| {
+            || (FloodScratch::new(n, nv), Vec::new()),
+            |(scratch, verts), (g, cov)| {
+                let mut extent = Some((DVec3::INFINITY, DVec3::NEG_INFINITY));
+                for &h in &cov {
+                    grow_extent(order, h, &mut extent);
+                }
+                scratch.extent = extent;
                 (
                     g,
-                    flood_facet(input, order, g, false, scratch, cov, verts, keep),
+                    flood_rest(input, order, g, false, scratch, &cov, verts, keep),
                 )
             },
         )
@@ -643,8 +668,8 @@ impl Candidates {
         let n = input.geometry.len();
         let mut represented = vec![u32::MAX; n];
         let all: Vec<u32> = (0..n as u32).collect();
-        let kept = net_pass(input, order, &all, &mut represented, tol, cos_normal);
-        let floods = net_floods(input, order, &kept, keep);
+        let (kept, covering) = net_pass(input, order, &all, &mut represented, tol, cos_normal);
+        let floods = net_floods(input, order, &kept, covering, keep);
         let empty = Candidates {
             list: Vec::new(),
             of_facet: vec![u32::MAX; n],
@@ -774,7 +799,7 @@ impl Candidates {
                     represented[f as usize] = u32::MAX;
                 }
                 let cos_normal = normal_tolerance_deg.to_radians().cos();
-                let kept = net_pass(
+                let (kept, covering) = net_pass(
                     input,
                     order,
                     reflood,
@@ -782,7 +807,7 @@ impl Candidates {
                     metric_tolerance,
                     cos_normal,
                 );
-                let floods = net_floods(input, order, &kept, keep);
+                let floods = net_floods(input, order, &kept, covering, keep);
                 let reps: Vec<u32> = reflood
                     .iter()
                     .map(|&g| kept[represented[g as usize] as usize])
