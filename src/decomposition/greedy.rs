@@ -2079,7 +2079,7 @@ impl Greedy {
                 // A deferred bound reached the top: recompute the bounds, with the deferred
                 // entries right below it.
                 let mut batch = vec![entry.op];
-                let wanted = 16 * rayon::current_num_threads();
+                let wanted = 64 * rayon::current_num_threads();
                 while batch.len() < wanted {
                     match self.heap.peek() {
                         Some(next) if !self.is_current(next) => {
@@ -2097,17 +2097,20 @@ impl Greedy {
             }
             if entry.kind != KeyKind::Exact {
                 // A lower bound reached the top: replace it by the exact cost, together with the
-                // bounds right below it (up to sixteen per thread), in parallel. Evaluating an
+                // bounds right below it (up to 64 per thread), in parallel. Evaluating an
                 // operator early does not change which is applied: that is always the least exact
                 // cost in (key, kind, ids) order, the bounds being no greater than their costs.
                 // Most bounds near the top must be evaluated before the next application anyway,
                 // so larger batches waste little (rocker-arm: 88.6 exact evaluations per applied
-                // operator instead of 88.4 with two per thread) and wake the pool less often
-                // (system time 1.1–1.2 s → 0.4–0.6 s, decomposition 3.2–3.7 s → 2.6–3.4 s).
+                // operator instead of 88.4 with two per thread; 89.9 with 64 instead of 88.7 with
+                // 16) and wake the pool less often (system time 1.1–1.2 s → 0.4–0.6 s,
+                // decomposition 3.2–3.7 s → 2.6–3.4 s with 16; 12,000 → 9,000 context switches
+                // and 0.5 → 0.37 s of system time with 64, where a wake-up costs the most when
+                // the machine is slow).
                 // Deferred bounds among them are only recomputed as bounds.
                 let mut batch = vec![entry.op];
                 let mut deferred = Vec::new();
-                let wanted = 16 * rayon::current_num_threads();
+                let wanted = 64 * rayon::current_num_threads();
                 while batch.len() + deferred.len() < wanted {
                     match self.heap.peek() {
                         Some(next) if !self.is_current(next) => {
