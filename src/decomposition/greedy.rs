@@ -1976,12 +1976,10 @@ impl Greedy {
                                 &mut scratch,
                             ),
                         };
-                        // The lowered set is scanned only for candidates the change touched.
-                        if !sets.vertices.meets(&this.touched) {
-                            return (false, 0.0);
-                        }
-                        if !keep_pure {
-                            return (true, 0.0);
+                        // Only pure unplaced candidates read the lowered ranks (the lowered
+                        // ranks are touched ones, so a candidate meeting them was touched).
+                        if !(keep_pure && this.pure[o as usize] && !this.placed[o as usize]) {
+                            return (sets.vertices.meets(&this.touched), 0.0);
                         }
                         let mut drop = 0.0;
                         let mut lowered = false;
@@ -1994,8 +1992,7 @@ impl Greedy {
                                 }
                             }
                         }
-                        let may_keep_keys = this.pure[o as usize] && !this.placed[o as usize];
-                        (!may_keep_keys || lowered, drop)
+                        (lowered, drop)
                     })
                     .collect();
                 this.pool.give_back(scratch);
