@@ -71,12 +71,11 @@ pub struct FloodScratch {
     pub(crate) vertices: EpochSet,
     pub(crate) second_vertices: EpochSet,
     /// The covering set (facet ranks) of a generator being removed and of a candidate replacing
-    /// it; the vertices of the removed one.
+    /// it.
     pub(crate) removed_facet_ranks: crate::decomposition::blockset::RankBitmap,
     pub(crate) added_facet_ranks: crate::decomposition::blockset::RankBitmap,
-    pub(crate) removed_vertices: EpochSet,
-    /// Per-vertex values attached to `removed_vertices` (grown on first use). The greedy keys
-    /// `second_vertices`, `removed_vertices` and `delta` by vertex rank.
+    /// Per-vertex values of a generator being removed (grown on first use). The greedy keys
+    /// `second_vertices` and `delta` by vertex rank.
     pub(crate) delta: Vec<f64>,
     /// Buffers that turn flooded lists into block sets.
     pub(crate) blocks: crate::decomposition::blockset::BlockBuilder,
@@ -102,7 +101,6 @@ impl FloodScratch {
             second_vertices: EpochSet::new(vertices),
             removed_facet_ranks: crate::decomposition::blockset::RankBitmap::new(facets),
             added_facet_ranks: crate::decomposition::blockset::RankBitmap::new(facets),
-            removed_vertices: EpochSet::new(vertices),
             delta: Vec::new(),
             blocks: Default::default(),
             facet_list: Vec::new(),

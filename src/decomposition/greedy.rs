@@ -1561,11 +1561,9 @@ impl Greedy {
         scratch.removed_facet_ranks.clear();
         scratch.removed_facet_ranks.insert_set(&rem.facets);
         let coverage = self.deletion_coverage(&rem);
-        scratch.removed_vertices.clear();
         scratch.delta.resize(input.positions.len(), 0.0);
-        let (removed_vertices, delta) = (&mut scratch.removed_vertices, &mut scratch.delta);
+        let delta = &mut scratch.delta;
         let conformity = self.deletion_conformity(g, &rem, |rank, change| {
-            removed_vertices.insert(rank);
             delta[rank as usize] = change;
         });
         let deletion = Cost {
