@@ -2070,26 +2070,6 @@ impl Greedy {
             if !self.is_current(&entry) {
                 continue;
             }
-            if entry.kind == KeyKind::Deferred {
-                // A deferred bound reached the top: recompute the bounds, with the deferred
-                // entries right below it.
-                let mut batch = vec![entry.op];
-                let wanted = 64 * rayon::current_num_threads();
-                while batch.len() < wanted {
-                    match self.heap.peek() {
-                        Some(next) if !self.is_current(next) => {
-                            self.heap.pop();
-                        }
-                        Some(next) if next.kind == KeyKind::Deferred => {
-                            batch.push(next.op);
-                            self.heap.pop();
-                        }
-                        _ => break,
-                    }
-                }
-                self.recost(input, &batch, true);
-                continue;
-            }
             if entry.kind != KeyKind::Exact {
                 // A lower bound reached the top: replace it by the exact cost, together with the
                 // bounds right below it (up to 64 per thread), in parallel. Evaluating an
@@ -2101,30 +2081,36 @@ impl Greedy {
                 // 16) and wake the pool less often (system time 1.1–1.2 s → 0.4–0.6 s,
                 // decomposition 3.2–3.7 s → 2.6–3.4 s with 16; 12,000 → 9,000 context switches
                 // and 0.5 → 0.37 s of system time with 64, where a wake-up costs the most when
-                // the machine is slow).
-                // Deferred bounds among them are only recomputed as bounds.
-                let mut batch = vec![entry.op];
-                let mut deferred = Vec::new();
+                // the machine is slow). Deferred bounds are only recomputed as bounds, and a
+                // deferred bound at the top takes only the deferred ones below it.
+                let only_deferred = entry.kind == KeyKind::Deferred;
+                let (mut exact, mut bounds) = (Vec::new(), Vec::new());
+                let mut take = |e: &Entry| match e.kind {
+                    KeyKind::Deferred => bounds.push(e.op),
+                    _ => exact.push(e.op),
+                };
+                take(&entry);
                 let wanted = 64 * rayon::current_num_threads();
-                while batch.len() + deferred.len() < wanted {
+                let mut taken = 1;
+                while taken < wanted {
                     match self.heap.peek() {
-                        Some(next) if !self.is_current(next) => {
-                            self.heap.pop();
-                        }
-                        Some(next) if next.kind != KeyKind::Exact => {
-                            if next.kind == KeyKind::Deferred {
-                                deferred.push(next.op);
-                            } else {
-                                batch.push(next.op);
-                            }
-                            self.heap.pop();
+                        Some(next) if !self.is_current(next) => {}
+                        Some(next)
+                            if next.kind == KeyKind::Deferred
+                                || (next.kind == KeyKind::Bound && !only_deferred) =>
+                        {
+                            take(next);
+                            taken += 1;
                         }
                         _ => break,
                     }
+                    self.heap.pop();
                 }
-                self.recost(input, &batch, false);
-                if !deferred.is_empty() {
-                    self.recost(input, &deferred, true);
+                if !exact.is_empty() {
+                    self.recost(input, &exact, false);
+                }
+                if !bounds.is_empty() {
+                    self.recost(input, &bounds, true);
                 }
                 continue;
             }
