@@ -894,6 +894,7 @@ impl Greedy {
         let mut addition_sums = SumCache::new(nc);
         let mut deletion_changes = SumCache::new(nc);
         let mut version = vec![0u32; nc];
+        let mut add_key = vec![0.0; nc];
         let mut targets = vec![Vec::new(); nc];
         let old_cells = std::mem::take(&mut self.cache.sets);
         let mut old_sums = std::mem::take(&mut self.addition_sums.0).into_iter();
@@ -936,6 +937,7 @@ impl Greedy {
             *addition_sums.0[to].get_mut().expect("sum cache") = sums;
             *deletion_changes.0[to].get_mut().expect("sum cache") = deletion;
             version[to] = self.version[c];
+            add_key[to] = self.add_key[c];
             targets[to] = std::mem::take(&mut self.targets[c])
                 .into_iter()
                 .map(|t| remap[t as usize])
@@ -976,6 +978,8 @@ impl Greedy {
         self.placed = placed;
         self.sets = sets;
         self.version = version;
+        // The keys of the entries kept above (a rebuilt candidate has none until re-costed).
+        self.add_key = add_key;
         // Conservative: every candidate's entries count as impure until its next version bump.
         self.pure = vec![false; nc];
         self.targets = targets;
