@@ -559,12 +559,16 @@ fn covering_set_corners(
     // decided without dividing; inside the band, and for degenerate u or v, the exact expression is
     // evaluated. NaN patterns agree: with a normal reciprocal, a quotient is NaN iff its dot is.
     let reciprocal = inv_uu.is_normal() && inv_vv.is_normal();
-    // d∞(p, Γ) ≤ 1, as `FacetMetric::linf`.
-    let covered = |p: DVec3| {
+    // The coordinates (s, t) = (D·u·(1/‖u‖²), D·v·(1/‖v‖²)) of p, D = p − Γ, from the rounded
+    // reciprocals; `covered` and `skippable` both read them, so each facet's are computed once.
+    let coords = |p: DVec3| {
         let d = p - center;
-        let (du, dv) = (d.dot(u), d.dot(v));
+        (d.dot(u) * inv_uu, d.dot(v) * inv_vv)
+    };
+    // d∞(p, Γ) ≤ 1, as `FacetMetric::linf`, given p's `coords`.
+    let covered = |p: DVec3, (s, t): (f64, f64)| {
         if reciprocal {
-            let m = (du * inv_uu).abs().max((dv * inv_vv).abs());
+            let m = s.abs().max(t.abs());
             if m < 1.0 - 1e-12 {
                 return true;
             }
@@ -572,7 +576,8 @@ fn covering_set_corners(
                 return false;
             }
         }
-        (du / uu).abs().max((dv / vv).abs()) <= 1.0
+        let d = p - center;
+        (d.dot(u) / uu).abs().max((d.dot(v) / vv).abs()) <= 1.0
     };
     let targets = metric.corner_points();
     let mut best = [(f64::INFINITY, f64::INFINITY, u32::MAX); 4];
@@ -594,7 +599,8 @@ fn covering_set_corners(
     let epoch = scratch.inner_epoch;
     let mut set = Vec::new();
     scratch.inner_stack.clear();
-    scratch.inner_stack.push(g);
+    let (gs, gt) = coords(centroids[g as usize]);
+    scratch.inner_stack.push((g, gs, gt));
     scratch.inner_stamp[g as usize] = epoch;
     // A facet whose vertices all lie provably farther from every corner than its best so far
     // is skipped without examining them: with (s_c, t_c) the centroid's coordinates and ρ the
@@ -603,10 +609,8 @@ fn covering_set_corners(
     // vertices that cannot win a corner changes nothing (the same total order decides).
     // 1/‖u‖ ≤ 1/‖v‖ = `inv_v`, each rounded up by a relative 10⁻⁹.
     let (inv_u_len, inv_v_len) = (inv_uu.sqrt() * (1.0 + 1e-9), inv_v * (1.0 + 1e-9));
-    let skippable = |h: u32, best: &[(f64, f64, u32); 4]| {
+    let skippable = |h: u32, (cs, ct): (f64, f64), best: &[(f64, f64, u32); 4]| {
         let c = centroids[h as usize];
-        let dc = c - center;
-        let (cs, ct) = (dc.dot(u) * inv_uu, dc.dot(v) * inv_vv);
         let rho = input.hot.radii[h as usize];
         let tol = 2.0 * (tol0 + tol1 * (norm1(c) + 2.0 * rho));
         let (rs, rt) = (rho * inv_u_len, rho * inv_v_len);
@@ -615,11 +619,11 @@ fn covering_set_corners(
             lower > b.0
         })
     };
-    while let Some(h) = scratch.inner_stack.pop() {
+    while let Some((h, hs, ht)) = scratch.inner_stack.pop() {
         if keep_set {
             set.push(h);
         }
-        let vertices = if reciprocal && skippable(h, &best) {
+        let vertices = if reciprocal && skippable(h, (hs, ht), &best) {
             [].as_slice()
         } else {
             &input.hot.triangles[h as usize][..]
@@ -656,9 +660,11 @@ fn covering_set_corners(
             if k == NO_FACET || scratch.inner_stamp[k as usize] == epoch || !scratch.in_region(k) {
                 continue;
             }
-            if covered(centroids[k as usize]) {
+            let c = centroids[k as usize];
+            let st = coords(c);
+            if covered(c, st) {
                 scratch.inner_stamp[k as usize] = epoch;
-                scratch.inner_stack.push(k);
+                scratch.inner_stack.push((k, st.0, st.1));
             }
         }
     }

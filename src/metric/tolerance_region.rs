@@ -175,7 +175,9 @@ pub(crate) struct Scratch {
     /// A second stamp array for floods nested inside a region (the covering set).
     pub(crate) inner_stamp: Vec<u32>,
     pub(crate) inner_epoch: u32,
-    pub(crate) inner_stack: Vec<u32>,
+    /// The covering-set flood's stack: a facet and its centroid's coordinates (s, t) in the
+    /// metric's frame, computed once by the test that admitted it.
+    pub(crate) inner_stack: Vec<(u32, f64, f64)>,
     /// Per-vertex stamps: each vertex of a covering set is examined once per corner search.
     pub(crate) vertex_stamp: Vec<u32>,
     /// Membership of the current certified core C⁻ ([`Core`]), and whether the current region is
