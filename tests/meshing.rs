@@ -475,10 +475,13 @@ fn local_remeshing_changes_only_the_zone() {
             same_id * 10 >= kept * 9,
             "{what}: {same_id} of {kept} kept regions keep their id"
         );
-        // The removed generator is gone and the added one has a region.
-        assert!(
-            !after.partition.region_generator.contains(&removed),
-            "{what}"
+        // The removed generator no longer grows a region, except that its facet, if no other
+        // generator covers it, seeds an orphan region of its own, as in a fresh run; and the
+        // added one has a region.
+        assert_eq!(
+            after.partition.region_generator.contains(&removed),
+            fresh.partition.region_generator.contains(&removed),
+            "{what}: the removed generator's facet"
         );
         assert!(after.partition.region_generator.contains(&added), "{what}");
         let (a, b) = (after.mesh.polygons.len(), fresh.mesh.polygons.len());

@@ -194,17 +194,17 @@ pub struct RectSearch {
     pub refined_candidates: usize,
 }
 
-/// 12 coarse directions, 8 edge-flush candidates, 8 golden-section probes around the best
-/// direction: about 28 evaluations per facet. Measured against the 16/8/12 probes around the two best
-/// (48 evaluations) at ε = 15°: the mean rectangle area falls by 0.17% on rocker-arm, 0.06% on
-/// fandisk and 0.12% on bunny, for 1.7 times fewer evaluations; the ruled strips of aspect 100 are
-/// still found (edge-flush and principal-axis candidates, then refinement).
+/// 8 coarse directions, 4 edge-flush candidates, 6 golden-section probes around the best
+/// direction: about 19 evaluations per facet (decision 0011). Against the previous 12/8/8 (29
+/// evaluations on amo) at ε = 15° the mean rectangle area falls by 0.15% on fandisk, 0.24% on
+/// bunny, 0.33% on elephant and 0.37% on rocker-arm, for a third fewer evaluations; the ruled
+/// strips of aspect 100 are still found (edge-flush and principal-axis candidates, then refinement).
 impl Default for RectSearch {
     fn default() -> Self {
         Self {
-            coarse_directions: 12,
-            edge_directions: 8,
-            refine_evaluations: 8,
+            coarse_directions: 8,
+            edge_directions: 4,
+            refine_evaluations: 6,
             refined_candidates: 1,
         }
     }
