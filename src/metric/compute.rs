@@ -594,6 +594,9 @@ fn covering_set_corners(
     // The u·v terms are ≲ 1e-16·max(1, ‖u‖/‖v‖), hence the aspect term.
     let tol0 = 1e-12 * (norm1(center) + norm1(u) + norm1(v) + uu.sqrt()) * inv_v + 1e-9;
     let tol1 = 1e-12 * inv_v;
+    // One tolerance for every vertex, from the largest |p|₁ of the mesh (a larger tol keeps the
+    // bound a lower bound, and only prunes a hair less).
+    let tol_vertex = tol0 + tol1 * input.hot.max_norm1;
     const SIGNS: [(f64, f64); 4] = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)];
     scratch.next_inner_epoch();
     let epoch = scratch.inner_epoch;
@@ -605,14 +608,15 @@ fn covering_set_corners(
     // A facet whose vertices all lie provably farther from every corner than its best so far
     // is skipped without examining them: with (s_c, t_c) the centroid's coordinates and ρ the
     // facet's radius, each vertex has |s − σ| ≥ |s_c − σ| − ρ/‖u‖ and |t − τ| ≥ |t_c − τ| − ρ/‖v‖,
-    // and the rounding of the centroid's coordinates is covered by a second `tol`. Skipping only
+    // and the rounding of the centroid's coordinates is covered by a second `tol` (here, as for
+    // the vertices, with the mesh's largest |c|₁ + 2ρ: `Hot::max_norm1`). Skipping only
     // vertices that cannot win a corner changes nothing (the same total order decides).
     // 1/‖u‖ ≤ 1/‖v‖ = `inv_v`, each rounded up by a relative 10⁻⁹.
     let (inv_u_len, inv_v_len) = (inv_uu.sqrt() * (1.0 + 1e-9), inv_v * (1.0 + 1e-9));
+    let tol_facet = 2.0 * tol_vertex;
     let skippable = |h: u32, (cs, ct): (f64, f64), best: &[(f64, f64, u32); 4]| {
-        let c = centroids[h as usize];
         let rho = input.hot.radii[h as usize];
-        let tol = 2.0 * (tol0 + tol1 * (norm1(c) + 2.0 * rho));
+        let tol = tol_facet;
         let (rs, rt) = (rho * inv_u_len, rho * inv_v_len);
         SIGNS.iter().zip(best).all(|(&(sigma, tau), b)| {
             let lower = ((cs - sigma).abs() - rs).max((ct - tau).abs() - rt) - tol;
@@ -636,7 +640,7 @@ fn covering_set_corners(
             let p = input.hot.vertex_positions[vertex as usize];
             let dp = p - center;
             let (ps, pt) = (dp.dot(u) * inv_uu, dp.dot(v) * inv_vv);
-            let tol = tol0 + tol1 * norm1(p);
+            let tol = tol_vertex;
             for (k, t) in targets.iter().enumerate() {
                 let (sigma, tau) = SIGNS[k];
                 let lower = (ps - sigma).abs().max((pt - tau).abs()) - tol;

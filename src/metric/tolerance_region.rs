@@ -52,6 +52,9 @@ pub(crate) struct Hot {
     pub(crate) radii: Vec<f64>,
     /// `vertex_ids[v]`: the intake vertex id of vertex rank v.
     pub(crate) vertex_ids: Vec<u32>,
+    /// The largest |p|₁ over the vertex positions and of |c(f)|₁ + 2ρ(f) over the facets: the
+    /// scale of the rounding tolerances of the corner search's pre-filters.
+    pub(crate) max_norm1: f64,
 }
 
 impl Hot {
@@ -108,8 +111,9 @@ impl Hot {
                 })
             })
             .collect();
-        let vertex_positions = vertex_ids.iter().map(|&v| positions[v as usize]).collect();
-        let radii = perm
+        let vertex_positions: Vec<DVec3> =
+            vertex_ids.iter().map(|&v| positions[v as usize]).collect();
+        let radii: Vec<f64> = perm
             .iter()
             .map(|&f| {
                 let c = geometry[f as usize].centroid;
@@ -120,7 +124,18 @@ impl Hot {
                 r * (1.0 + 1e-9)
             })
             .collect();
+        let norm1 = |p: DVec3| p.abs().element_sum();
+        let max_norm1 = vertex_positions
+            .iter()
+            .map(|&p| norm1(p))
+            .chain(
+                perm.iter()
+                    .zip(&radii)
+                    .map(|(&f, &r)| norm1(geometry[f as usize].centroid) + 2.0 * r),
+            )
+            .fold(0.0, f64::max);
         Hot {
+            max_norm1,
             radii,
             normals: perm.iter().map(|f| by_rank(f).normal).collect(),
             centroids: perm.iter().map(|f| by_rank(f).centroid).collect(),
