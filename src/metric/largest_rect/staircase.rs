@@ -345,6 +345,18 @@ impl Quadrants<'_> {
     /// piece too short in `h` to carry a ramp becomes a step at its highest value (conservative).
     fn add(&mut self, p: DVec2, r: DVec2) {
         let (side, level) = (p.x + r.x, p.y + r.y);
+        // Off both axes (the usual case) the piece has one quadrant; on an axis, or NaN (which
+        // the comparisons below keep out of every quadrant), the general test decides.
+        if (level > 0.0 || level < 0.0) && (side > 0.0 || side < 0.0) {
+            let k = match (level > 0.0, side > 0.0) {
+                (true, false) => 0,
+                (true, true) => 1,
+                (false, false) => 2,
+                (false, true) => 3,
+            };
+            self.file(k, p, r);
+            return;
+        }
         let quadrants = [
             level >= 0.0 && side <= 0.0,
             level >= 0.0 && side >= 0.0,
@@ -352,33 +364,38 @@ impl Quadrants<'_> {
             level <= 0.0 && side >= 0.0,
         ];
         for (k, keep) in quadrants.into_iter().enumerate() {
-            if !keep {
-                continue;
+            if keep {
+                self.file(k, p, r);
             }
-            let (hs, gs) = (
-                if k < 2 { 1.0 } else { -1.0 },
-                if k % 2 == 0 { 1.0 } else { -1.0 },
-            );
-            // Rounding may leave an end a hair across an axis: clamp into the quadrant.
-            let (hp, gp) = ((hs * p.y).max(0.0), (gs * p.x).min(0.0));
-            let (hr, gr) = ((hs * r.y).max(0.0), (gs * r.x).min(0.0));
-            let (lo, mut g_lo, hi, mut g_hi) = if hp <= hr {
-                (hp, gp, hr, gr)
-            } else {
-                (hr, gr, hp, gp)
-            };
-            let (base, height) = (self.bases[k], self.heights[k]);
-            if lo >= height || g_lo.max(g_hi) <= base {
-                continue;
-            }
-            if g_hi > g_lo && hi - lo <= RAMP_MIN_SPAN * height {
-                g_lo = g_hi;
-            } else if hi <= lo {
-                let g = g_lo.max(g_hi);
-                (g_lo, g_hi) = (g, g);
-            }
-            self.pieces[k].push(Piece { lo, hi, g_lo, g_hi });
         }
+    }
+
+    /// Files the piece `p r` into quadrant `k` (see [`Quadrants::add`]).
+    #[inline]
+    fn file(&mut self, k: usize, p: DVec2, r: DVec2) {
+        let (hs, gs) = (
+            if k < 2 { 1.0 } else { -1.0 },
+            if k % 2 == 0 { 1.0 } else { -1.0 },
+        );
+        // Rounding may leave an end a hair across an axis: clamp into the quadrant.
+        let (hp, gp) = ((hs * p.y).max(0.0), (gs * p.x).min(0.0));
+        let (hr, gr) = ((hs * r.y).max(0.0), (gs * r.x).min(0.0));
+        let (lo, mut g_lo, hi, mut g_hi) = if hp <= hr {
+            (hp, gp, hr, gr)
+        } else {
+            (hr, gr, hp, gp)
+        };
+        let (base, height) = (self.bases[k], self.heights[k]);
+        if lo >= height || g_lo.max(g_hi) <= base {
+            return;
+        }
+        if g_hi > g_lo && hi - lo <= RAMP_MIN_SPAN * height {
+            g_lo = g_hi;
+        } else if hi <= lo {
+            let g = g_lo.max(g_hi);
+            (g_lo, g_hi) = (g, g);
+        }
+        self.pieces[k].push(Piece { lo, hi, g_lo, g_hi });
     }
 }
 
