@@ -483,6 +483,13 @@ fn local_remeshing_changes_only_the_zone() {
             fresh.partition.region_generator.contains(&removed),
             "{what}: the removed generator's facet"
         );
+        // ... and such a region is a new one of the change, not the generator's old region kept.
+        for (r, &g) in after.partition.region_generator.iter().enumerate() {
+            assert!(
+                g != removed || stats.changed_regions.binary_search(&(r as u32)).is_ok(),
+                "{what}: region {r} of the removed generator was kept"
+            );
+        }
         assert!(after.partition.region_generator.contains(&added), "{what}");
         let (a, b) = (after.mesh.polygons.len(), fresh.mesh.polygons.len());
         assert!(

@@ -347,7 +347,7 @@ impl Quadrants<'_> {
         let (side, level) = (p.x + r.x, p.y + r.y);
         // Off both axes (the usual case) the piece has one quadrant; on an axis, or NaN (which
         // the comparisons below keep out of every quadrant), the general test decides.
-        if (level > 0.0 || level < 0.0) && (side > 0.0 || side < 0.0) {
+        if level.abs() > 0.0 && side.abs() > 0.0 {
             let k = match (level > 0.0, side > 0.0) {
                 (true, false) => 0,
                 (true, true) => 1,
@@ -375,7 +375,7 @@ impl Quadrants<'_> {
     fn file(&mut self, k: usize, p: DVec2, r: DVec2) {
         let (hs, gs) = (
             if k < 2 { 1.0 } else { -1.0 },
-            if k % 2 == 0 { 1.0 } else { -1.0 },
+            if k.is_multiple_of(2) { 1.0 } else { -1.0 },
         );
         // Rounding may leave an end a hair across an axis: clamp into the quadrant.
         let (hp, gp) = ((hs * p.y).max(0.0), (gs * p.x).min(0.0));
