@@ -325,17 +325,70 @@ impl CandidateSelection {
     }
 }
 
+/// What the ε-net's rectangle comparison reads of one metric, computed once per facet rather than
+/// per comparison: its corner points, u, v and their squared lengths (the divisors of
+/// [`FacetMetric::linf_between`], bit for bit) and reciprocals.
+#[derive(Clone, Copy, Debug)]
+struct MatchFrame {
+    normal: DVec3,
+    corners: [DVec3; 4],
+    u: DVec3,
+    v: DVec3,
+    uu: f64,
+    vv: f64,
+    inv_uu: f64,
+    inv_vv: f64,
+}
+
+impl MatchFrame {
+    fn new(m: &FacetMetric) -> Self {
+        let (uu, vv) = (m.u.length_squared(), m.v.length_squared());
+        MatchFrame {
+            normal: m.normal,
+            corners: m.corner_points(),
+            u: m.u,
+            v: m.v,
+            uu,
+            vv,
+            inv_uu: 1.0 / uu,
+            inv_vv: 1.0 / vv,
+        }
+    }
+
+    /// `linf_between(q, p) <= tol` in this metric, with the same result bit for bit: products with
+    /// the rounded reciprocals are within a relative 3·2⁻⁵³ of the quotients (for normal
+    /// reciprocals), so outside a band of 10⁻¹² around `tol` they decide; inside it, or with a
+    /// degenerate metric, the quotients are computed. NaN falls through to the quotients.
+    #[inline]
+    fn within(&self, q: DVec3, p: DVec3, tol: f64) -> bool {
+        let d = p - q;
+        let (du, dv) = (d.dot(self.u).abs(), d.dot(self.v).abs());
+        if self.inv_uu.is_normal() && self.inv_vv.is_normal() {
+            let m = (du * self.inv_uu).max(dv * self.inv_vv);
+            if m < tol * (1.0 - 1e-12) {
+                return true;
+            }
+            if m > tol * (1.0 + 1e-12) {
+                return false;
+            }
+        }
+        (du / self.uu).max(dv / self.vv) <= tol
+    }
+}
+
 /// Whether rectangle `h` is within `tol` of rectangle `k` corner for corner (each corner of either
 /// within L∞ `tol`, in the other's metric, of some corner of the other) and their average normals
 /// are within `cos_normal` of each other.
-fn rectangles_match(k: &FacetMetric, h: &FacetMetric, tol: f64, cos_normal: f64) -> bool {
-    let near = |a: &FacetMetric, b: &FacetMetric| {
-        let corners = a.corner_points();
-        b.corner_points()
+fn rectangles_match(k: &MatchFrame, h: &FacetMetric, tol: f64, cos_normal: f64) -> bool {
+    let near = |a: &MatchFrame, b: &MatchFrame| {
+        b.corners
             .iter()
-            .all(|&p| corners.iter().any(|&q| a.linf_between(q, p) <= tol))
+            .all(|&p| a.corners.iter().any(|&q| a.within(q, p, tol)))
     };
-    k.normal.dot(h.normal) >= cos_normal && near(k, h) && near(h, k)
+    k.normal.dot(h.normal) >= cos_normal && {
+        let h = MatchFrame::new(h);
+        near(k, &h) && near(&h, k)
+    }
 }
 
 /// What [`Candidates::select_with`] keeps of each candidate: `keep(g, C(g), V₂(g), builder)`,
@@ -547,7 +600,7 @@ fn net_pass(
                     .iter()
                     .filter(|&&f| free[f as usize] == u32::MAX)
                     .map(|&f| {
-                        let mine = &input.metrics[f as usize];
+                        let mine = MatchFrame::new(&input.metrics[f as usize]);
                         covering_ranks(input, order, f, &mut scratch, &mut cov);
                         let matches = cov
                             .iter()
@@ -556,7 +609,7 @@ fn net_pass(
                                 h != f
                                     && free[h as usize] == u32::MAX
                                     && rectangles_match(
-                                        mine,
+                                        &mine,
                                         &input.metrics[h as usize],
                                         tol,
                                         cos_normal,
