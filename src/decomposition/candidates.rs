@@ -355,22 +355,19 @@ impl MatchFrame {
         }
     }
 
-    /// `linf_between(q, p) <= tol` in this metric, with the same result bit for bit: products with
-    /// the rounded reciprocals are within a relative 3·2⁻⁵³ of the quotients (for normal
-    /// reciprocals), so outside a band of 10⁻¹² around `tol` they decide; inside it, or with a
-    /// degenerate metric, the quotients are computed. NaN falls through to the quotients.
+    /// `linf_between(q, p) <= tol` in this metric, with the same result bit for bit: the products
+    /// with the reciprocals decide outside the band of [`crate::metric::reciprocal_decides`];
+    /// inside it, or with a degenerate metric, the quotients are computed.
     #[inline]
     fn within(&self, q: DVec3, p: DVec3, tol: f64) -> bool {
         let d = p - q;
         let (du, dv) = (d.dot(self.u).abs(), d.dot(self.v).abs());
-        if self.inv_uu.is_normal() && self.inv_vv.is_normal() {
-            let m = (du * self.inv_uu).max(dv * self.inv_vv);
-            if m < tol * (1.0 - 1e-12) {
-                return true;
-            }
-            if m > tol * (1.0 + 1e-12) {
-                return false;
-            }
+        if self.inv_uu.is_normal()
+            && self.inv_vv.is_normal()
+            && let Some(inside) =
+                crate::metric::reciprocal_decides((du * self.inv_uu).max(dv * self.inv_vv), tol)
+        {
+            return inside;
         }
         (du / self.uu).max(dv / self.vv) <= tol
     }

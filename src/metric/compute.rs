@@ -567,14 +567,8 @@ fn covering_set_corners(
     };
     // d∞(p, Γ) ≤ 1, as `FacetMetric::linf`, given p's `coords`.
     let covered = |p: DVec3, (s, t): (f64, f64)| {
-        if reciprocal {
-            let m = s.abs().max(t.abs());
-            if m < 1.0 - 1e-12 {
-                return true;
-            }
-            if m > 1.0 + 1e-12 {
-                return false;
-            }
+        if reciprocal && let Some(inside) = super::reciprocal_decides(s.abs().max(t.abs()), 1.0) {
+            return inside;
         }
         let d = p - center;
         (d.dot(u) / uu).abs().max((d.dot(v) / vv).abs()) <= 1.0
