@@ -557,6 +557,17 @@ pub(crate) struct WithoutFloors {
     blocks: Vec<f64>,
 }
 
+/// What a relocation bound g → o reads for the blocks of V₂(o) that meet V₂(g): the ranks of
+/// V₂(g), ⌊w⌋ without g, the vertex changes of the last exact evaluation of g → o (if any) and the
+/// deletion's change per rank of V₂(g).
+#[derive(Clone, Copy)]
+struct Without<'a> {
+    ranks: &'a RankBitmap,
+    floors: &'a WithoutFloors,
+    exact: Option<&'a RelocationChanges>,
+    delta: &'a [f64],
+}
+
 /// A lower bound lowered by a relative 10⁻¹⁰, which covers the rounding of the sums behind it.
 fn with_slack(bound: f64) -> f64 {
     bound - 1e-10 * (1.0 + bound.abs())
@@ -1450,16 +1461,41 @@ impl Greedy {
         &self,
         o: u32,
         sets: &CandidateSets,
-        removed: Option<(&RankBitmap, &WithoutFloors)>,
+        removed: Option<Without<'_>>,
     ) -> (f64, bool) {
         let mut slot = self.addition_sums.0[o as usize].lock().expect("sum cache");
         let s = slot.get_or_insert_with(|| AdditionSums::new(sets.vertices.block_count()));
         let mut total = 0.0;
         let mut used_exact = false;
+        let mut at = 0;
         for (i, (b, mask)) in sets.vertices.blocks().enumerate() {
-            if let Some((ranks, without)) = removed
+            let start = at;
+            at += mask.count_ones() as usize;
+            if let Some(Without {
+                ranks,
+                floors: without,
+                exact,
+                delta,
+            }) = removed
                 && ranks.word(b) & mask != 0
             {
+                if let Some(exact) = exact
+                    && exact.stamps[i] == self.block_stamp[b as usize]
+                {
+                    // The relocation's own vertex changes, still valid: E_f(w; N_w \ {g} ∪ {o})
+                    // − E_f(w) minus the deletion's E_f(w; N_w \ {g}) − E_f(w) on V₂(g).
+                    let of_g = ranks.word(b);
+                    let mut sum = 0.0;
+                    for (&c, bit) in exact.changes[start..at].iter().zip(Bits(mask)) {
+                        sum += c;
+                        if of_g >> bit & 1 != 0 {
+                            sum -= delta[(b << 6 | bit) as usize];
+                        }
+                    }
+                    total += sum;
+                    used_exact = true;
+                    continue;
+                }
                 total += if mask == u64::MAX {
                     without.blocks[b as usize]
                 } else {
@@ -1539,7 +1575,11 @@ impl Greedy {
     /// ΔE_f(g → t) = ΔE_f(delete g) + Σ_{w ∈ V₂(t)} [E_f(w; N_w \ {g} ∪ {t}) − E_f(w; N_w \ {g})], and
     /// each term of the second sum is at least ⌊w⌋ of [`Greedy::add_bound`] taken in the state
     /// without g. The deletion, exact, is evaluated once for all targets (its per-vertex changes
-    /// give E_f(w; N_w \ {g})); ΔE_v is exact. Slack as in [`Greedy::add_bound`].
+    /// give E_f(w; N_w \ {g})); ΔE_v is exact. Where the last exact evaluation of g → t left its
+    /// vertex changes ([`RelocationChanges`]) for a block of V₂(t) whose stamp has not moved, the
+    /// block's terms are those changes less the deletion's, exact: a pair re-bounded after a
+    /// change elsewhere keeps its bound tight there (rocker-arm: 93 → 74 exact evaluations per
+    /// applied operator). Slack as in [`Greedy::add_bound`].
     pub fn relocation_bounds(
         &self,
         input: &DecompositionInput<'_>,
@@ -1608,8 +1648,23 @@ impl Greedy {
                     scratch,
                 );
                 let coverage = self.replacement_coverage(&rem, &add, scratch);
-                let (floor, used_exact) =
-                    self.addition_floor_sum(t, &add, Some((&removed_ranks, &without)));
+                let slot = self.relocation_changes.0[t as usize]
+                    .lock()
+                    .expect("sum cache");
+                let exact = slot
+                    .as_ref()
+                    .and_then(|list| list.iter().find(|(source, _)| *source == g))
+                    .map(|(_, changes)| changes);
+                let (floor, used_exact) = self.addition_floor_sum(
+                    t,
+                    &add,
+                    Some(Without {
+                        ranks: &removed_ranks,
+                        floors: &without,
+                        exact,
+                        delta: &scratch.delta,
+                    }),
+                );
                 (
                     with_slack(coverage as f64 + alpha * (conformity + floor)),
                     !used_exact,
