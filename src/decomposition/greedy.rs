@@ -429,6 +429,10 @@ impl std::ops::Deref for SetsRef<'_> {
 struct AdditionSums {
     stamps: Box<[u64]>,
     sums: Box<[f64]>,
+    /// The vertex changes behind `sums`, one per vertex of V₂ in block order (allocated by the
+    /// first exact evaluation): a block whose stamp moved recomputes only its vertices whose own
+    /// stamp moved, and a bound reads the others' exact changes.
+    changes: Box<[f64]>,
     floor_stamps: Box<[u64]>,
     floor_sums: Box<[f64]>,
 }
@@ -439,6 +443,7 @@ impl AdditionSums {
         AdditionSums {
             stamps: vec![u64::MAX; blocks].into(),
             sums: vec![0.0; blocks].into(),
+            changes: Box::new([]),
             floor_stamps: vec![u64::MAX; blocks].into(),
             floor_sums: vec![0.0; blocks].into(),
         }
@@ -656,6 +661,9 @@ pub struct Greedy {
     floor_drop: Vec<f64>,
     /// The ranks with a nonzero `floor_drop`.
     dropped: Vec<u32>,
+    /// Per vertex rank, the number of applications when its state last changed (0: never); a
+    /// block's stamp is the largest of its ranks'.
+    vertex_stamp: Vec<u64>,
     /// Per unplaced candidate o with `pure[o]`, the key of its current add(o) entry.
     add_key: Vec<f64>,
     targets: Vec<Vec<u32>>,
@@ -1044,6 +1052,7 @@ impl Greedy {
             lowered: RankBitmap::new(nv),
             floor_drop: vec![0.0; nv],
             dropped: Vec::new(),
+            vertex_stamp: vec![0; nv],
             add_key: vec![0.0; nc],
             targets: vec![Vec::new(); nc],
             sources: vec![Vec::new(); nc],
@@ -1378,11 +1387,18 @@ impl Greedy {
             .lock()
             .expect("sum cache");
         let sums = slot.get_or_insert_with(|| AdditionSums::new(a.vertices.block_count()));
+        if sums.changes.len() != a.vertices.len() {
+            sums.changes = vec![0.0; a.vertices.len()].into();
+            sums.stamps.fill(u64::MAX);
+        }
         let mut total = 0.0;
+        let mut at = 0;
         for (i, (b, mask)) in a.vertices.blocks().enumerate() {
+            let changes = &mut sums.changes[at..at + mask.count_ones() as usize];
+            at += changes.len();
             let stamp = self.block_stamp[b as usize];
             if sums.stamps[i] != stamp {
-                sums.sums[i] = self.block_addition(a, b, mask);
+                sums.sums[i] = self.block_addition(a, b, mask, sums.stamps[i], changes);
                 sums.stamps[i] = stamp;
             }
             total += sums.sums[i];
@@ -1437,15 +1453,31 @@ impl Greedy {
         total
     }
 
-    /// Σ of the vertex changes of adding `a` over the ranks of block `b` in `mask`.
-    fn block_addition(&self, a: &CandidateSets, b: u32, mask: u64) -> f64 {
+    /// Σ of the vertex changes of adding `a` over the ranks of block `b` in `mask`, in rank order,
+    /// with `changes` (one per rank of `mask`) holding them as computed when the block's stamp was
+    /// `old` (u64::MAX: never): only the ranks whose own stamp moved since are recomputed, and a
+    /// zone-free vertex out of a's zones counts +0.0 (which leaves the sum, never −0.0, as it
+    /// was), so the sum has the bits of a fresh walk.
+    fn block_addition(
+        &self,
+        a: &CandidateSets,
+        b: u32,
+        mask: u64,
+        old: u64,
+        changes: &mut [f64],
+    ) -> f64 {
         let mut sum = 0.0;
-        for bit in Bits(mask) {
+        for (c, bit) in changes.iter_mut().zip(Bits(mask)) {
             let rank = b << 6 | bit;
-            let view = a.frame.view(a.id, self.order.positions[rank as usize]);
-            if view.in_zone() || !self.zone_free(rank) {
-                sum += self.vertex_change(rank, None, Some(view));
+            if old == u64::MAX || self.vertex_stamp[rank as usize] > old {
+                let view = a.frame.view(a.id, self.order.positions[rank as usize]);
+                *c = if view.in_zone() || !self.zone_free(rank) {
+                    self.vertex_change(rank, None, Some(view))
+                } else {
+                    0.0
+                };
             }
+            sum += *c;
         }
         sum
     }
@@ -1927,6 +1959,7 @@ impl Greedy {
             let rank = self.order.vertices.rank(w);
             blocks.push(rank >> 6);
             self.block_stamp[(rank >> 6) as usize] = self.applications;
+            self.vertex_stamp[rank as usize] = self.applications;
             let state = &mut self.vertex_state[rank as usize];
             let e = self.params.energy.vertex_energy_from(
                 state.cover.len(),
