@@ -452,7 +452,8 @@ impl AdditionSums {
 
 /// ΔE_f of a placed generator's deletion per vertex of its V₂ (in rank order), with per-block
 /// stamps and sums as in [`AdditionSums`]: a vertex's change depends only on its own state and the
-/// generator, so a block's values hold while its stamp does.
+/// generator, so a block's values hold while its stamp does, and where it moved, the values of
+/// the vertices whose own stamp did not.
 #[derive(Clone, Debug)]
 struct DeletionChanges {
     stamps: Box<[u64]>,
@@ -463,7 +464,8 @@ struct DeletionChanges {
 /// The vertex changes of a relocation g → t over V₂(t) (in rank order), E_f(w) with g removed and
 /// t added minus E_f(w) now (0 where t's view is out of zone and w zone-free), with per-block
 /// stamps as in [`AdditionSums`]: a vertex's change depends only on its own state, g and t, so a
-/// block's values hold while its stamp does. (rocker-arm: 47,000 exact relocation evaluations of
+/// block's values hold while its stamp does, and where it moved, those of the vertices whose own
+/// stamp did not. (rocker-arm: 47,000 exact relocation evaluations of
 /// only 1,248 distinct pairs.)
 #[derive(Clone, Debug)]
 struct RelocationChanges {
@@ -1343,11 +1345,11 @@ impl Greedy {
                 let changes = &mut cached.changes[at..at + mask.count_ones() as usize];
                 at += changes.len();
                 let stamp = self.block_stamp[b as usize];
-                let fresh = cached.stamps[i] != stamp;
+                let old = cached.stamps[i];
                 for (c, bit) in changes.iter_mut().zip(Bits(mask)) {
                     let rank = b << 6 | bit;
                     scratch.second_vertices.insert(rank);
-                    if fresh {
+                    if old != stamp && (old == u64::MAX || self.vertex_stamp[rank as usize] > old) {
                         let view = a.frame.view(a.id, self.order.positions[rank as usize]);
                         *c = if view.in_zone() || !zone_free(rank) {
                             eval(rank, Some(view))
@@ -1429,17 +1431,20 @@ impl Greedy {
         for (i, (b, mask)) in r.vertices.blocks().enumerate() {
             let stamp = self.block_stamp[b as usize];
             let changes = &mut d.changes[at..at + mask.count_ones() as usize];
-            if d.stamps[i] != stamp {
+            let old = d.stamps[i];
+            if old != stamp {
                 let mut sum = 0.0;
                 for (c, bit) in changes.iter_mut().zip(Bits(mask)) {
                     let rank = b << 6 | bit;
-                    *c = if self.zone_free(rank) {
-                        0.0
-                    } else {
-                        let change = self.vertex_change(rank, Some(g), None);
-                        sum += change;
-                        change
-                    };
+                    if old == u64::MAX || self.vertex_stamp[rank as usize] > old {
+                        *c = if self.zone_free(rank) {
+                            0.0
+                        } else {
+                            self.vertex_change(rank, Some(g), None)
+                        };
+                    }
+                    // A zone-free vertex adds +0.0: the sum, never −0.0, is as a walk skipping it.
+                    sum += *c;
                 }
                 d.sums[i] = sum;
                 d.stamps[i] = stamp;
