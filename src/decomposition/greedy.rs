@@ -530,38 +530,49 @@ fn addition_floor(energy: f64, covering: usize) -> f64 {
     }
 }
 
-/// Σ of `run[bit]` over the bits of `mask` (`run` starts at a block's first rank): the one
-/// expression behind both a block's stored total and a walk, so the two agree bit for bit.
-///
-/// A dense mask over a whole block is summed in eight interleaved partial sums over all 64 slots,
-/// the slots outside the mask adding zero, rather than in one chain of dependent additions as long
-/// as the mask's population, which stalls on the adder's latency (it was most of a lower bound's
-/// time on amo). A sparse mask is walked bit by bit. Either way the result is a function of
-/// `(run, mask)` alone.
-fn block_floor_sum(run: &[f64], mask: u64) -> f64 {
-    const DENSE: u32 = 12;
-    match run.get(..64) {
-        Some(run) if mask.count_ones() >= DENSE => {
-            let mut acc = [0.0f64; 8];
-            for (i, chunk) in run.chunks_exact(8).enumerate() {
-                let bits = (mask >> (8 * i)) as u8;
-                for (j, (a, &x)) in acc.iter_mut().zip(chunk).enumerate() {
-                    *a += if bits >> j & 1 != 0 { x } else { 0.0 };
-                }
-            }
-            ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]))
-        }
-        _ => Bits(mask).map(|bit| run[bit as usize]).sum::<f64>(),
+/// Entries per block in a prefix-sum array: P[0] = 0 and P[k] = Σ_{j<k} run[j], k ≤ 64.
+const PREFIX: usize = 65;
+
+/// Writes into `out` ([`PREFIX`] entries) the prefix sums of a block's `run` of ⌊w⌋ (shorter
+/// than 64 for the last block: the missing ranks count 0), and returns |P[64]|. As every ⌊w⌋ is
+/// ≤ 0 the prefix sums decrease, so |P[64]| bounds every |P[k]|.
+fn prefix_sums(run: &[f64], out: &mut [f64]) -> f64 {
+    out[0] = 0.0;
+    for k in 0..64 {
+        out[k + 1] = out[k] + run.get(k).copied().unwrap_or(0.0);
     }
+    out[64].abs()
 }
 
-/// ⌊w⌋ of the state without a generator g being removed, for the relocation bounds of g: by rank
-/// over the blocks of V₂(g) (the current ⌊w⌋ outside V₂(g)), and per such block the sum over its
-/// 64 ranks, as `add_floor` and `add_floor_blocks` hold them for the current state.
+/// Σ of a block's values over the bits of `mask`, from its prefix sums `prefix`: one difference
+/// per run of consecutive bits (V₂ sets are spatially coherent, so a mask has a few runs), where a
+/// walk would add each value. The result differs from a walk's by rounding only, at most
+/// 10⁻¹² × |P[64]| ([`PREFIX_ROUNDING`]); bounds subtract that.
+fn masked_sum(prefix: &[f64], mask: u64) -> f64 {
+    let prefix = &prefix[..PREFIX];
+    let mut sum = 0.0;
+    let mut m = mask;
+    while m != 0 {
+        let start = m.trailing_zeros();
+        let end = start + (!(m >> start)).trailing_zeros();
+        sum += prefix[end as usize] - prefix[start as usize];
+        m = if end == 64 { 0 } else { m & (!0u64 << end) };
+    }
+    sum
+}
+
+/// A bound on the rounding of one [`masked_sum`] relative to |P[64]|: each prefix sum is 64
+/// additions of terms of one sign (error ≤ 64u·|P[64]|, u = 2⁻⁵³), and a mask has at most 32 runs,
+/// each a difference of two of them: 32·(2·64 + 1)·u < 5·10⁻¹³.
+const PREFIX_ROUNDING: f64 = 1e-12;
+
+/// ⌊w⌋ of the state without a generator g being removed, for the relocation bounds of g: the prefix
+/// sums ([`prefix_sums`]) of each block of V₂(g) (the current ⌊w⌋ at its ranks outside V₂(g)),
+/// and the largest |P[64]| among them.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct WithoutFloors {
-    floors: Vec<f64>,
-    blocks: Vec<f64>,
+    prefix: Vec<f64>,
+    scale: f64,
 }
 
 /// What a relocation bound g → o reads for the blocks of V₂(o) that meet V₂(g): the ranks of
@@ -688,9 +699,11 @@ pub struct Greedy {
     /// o ([`Greedy::add_bound`]). Indexed by rank so that a bound's walk over a block of V₂ reads
     /// one contiguous run instead of scattered vertex records.
     add_floor: Vec<f64>,
-    /// Per block of 64 ranks that all exist, Σ ⌊w⌋ over the block (as [`block_floor_sum`] sums
-    /// it): a bound reads it for every block of V₂ that it covers whole.
-    add_floor_blocks: Vec<f64>,
+    /// Per block of 64 ranks, the prefix sums of its ⌊w⌋ ([`prefix_sums`], [`PREFIX`] per block):
+    /// a bound reads a block of V₂ as a few differences ([`masked_sum`]) ...
+    add_floor_prefix: Vec<f64>,
+    /// ... and the largest |P[64]| they have had, which scales their rounding.
+    floor_scale: f64,
     /// The vertex ranks the last application touched (V₂ of the generators it removed and added).
     touched: RankBitmap,
     /// Flood buffers of the sequential part of [`Greedy::step`], kept across calls so that small
@@ -1068,7 +1081,8 @@ impl Greedy {
             deferred: 0,
             fill: (0, 0),
             add_floor: vec![0.0; nv],
-            add_floor_blocks: vec![0.0; blocks],
+            add_floor_prefix: vec![0.0; blocks * PREFIX],
+            floor_scale: 0.0,
             touched,
             scratch: FloodScratch::new(nf, nv),
             pool: ScratchPool::default(),
@@ -1503,6 +1517,7 @@ impl Greedy {
         let mut slot = self.addition_sums.0[o as usize].lock().expect("sum cache");
         let s = slot.get_or_insert_with(|| AdditionSums::new(sets.vertices.block_count()));
         let mut total = 0.0;
+        let mut rounding = 0.0;
         let mut used_exact = false;
         let mut at = 0;
         for (i, (b, mask)) in sets.vertices.blocks().enumerate() {
@@ -1533,11 +1548,9 @@ impl Greedy {
                     used_exact = true;
                     continue;
                 }
-                total += if mask == u64::MAX {
-                    without.blocks[b as usize]
-                } else {
-                    block_floor_sum(&without.floors[(b as usize) << 6..], mask)
-                };
+                let at = b as usize * PREFIX;
+                total += masked_sum(&without.prefix[at..], mask);
+                rounding += PREFIX_ROUNDING * without.scale;
                 continue;
             }
             let stamp = self.block_stamp[b as usize];
@@ -1547,16 +1560,13 @@ impl Greedy {
                 continue;
             }
             if s.floor_stamps[i] != stamp {
-                s.floor_sums[i] = if mask == u64::MAX {
-                    self.add_floor_blocks[b as usize]
-                } else {
-                    block_floor_sum(&self.add_floor[(b as usize) << 6..], mask)
-                };
+                s.floor_sums[i] = masked_sum(&self.add_floor_prefix[b as usize * PREFIX..], mask);
                 s.floor_stamps[i] = stamp;
             }
             total += s.floor_sums[i];
+            rounding += PREFIX_ROUNDING * self.floor_scale;
         }
-        (total, used_exact)
+        (total - rounding, used_exact)
     }
 
     /// A lower bound of the cost of add(o) in the current state, valid for α, κ ≥ 0.
@@ -1566,7 +1576,8 @@ impl Greedy {
     /// E_f(w; N_w ∪ {o}) ≥ κP(w)/C(n + 1, 2) = E_f(w)·(n − 1)/(n + 1): the vertex's change is at
     /// least ⌊w⌋ = −2E_f(w)/(n + 1); for n ≤ 1 it is at least ⌊w⌋ = −E_f(w), as E_f ≥ 0. So
     /// ΔE ≥ ΔE_v + α·Σ_{w ∈ V₂(o)} ⌊w⌋, which is tight where o's corners meet its neighbours'. A
-    /// relative slack of 10⁻¹⁰ covers the rounding of both sums.
+    /// block's Σ ⌊w⌋ is read from prefix sums ([`masked_sum`]), less a bound on their rounding
+    /// ([`PREFIX_ROUNDING`]); a relative slack of 10⁻¹⁰ covers the rounding of the sums over blocks.
     pub fn add_bound(
         &self,
         input: &DecompositionInput<'_>,
@@ -1657,21 +1668,22 @@ impl Greedy {
         // ⌊w⌋ without g over the blocks of V₂(g), once for all targets.
         let mut without = std::mem::take(&mut scratch.without_floors);
         let nv = self.add_floor.len();
-        without.floors.resize(nv, 0.0);
-        without.blocks.resize(nv.div_ceil(64), 0.0);
+        without.prefix.resize(nv.div_ceil(64) * PREFIX, 0.0);
+        without.scale = 0.0;
+        let mut run = [0.0; 64];
         for (b, mask) in rem.vertices.blocks() {
             let base = (b as usize) << 6;
             let end = (base + 64).min(nv);
-            without.floors[base..end].copy_from_slice(&self.add_floor[base..end]);
+            run[..end - base].copy_from_slice(&self.add_floor[base..end]);
             for bit in Bits(mask) {
                 let rank = base + bit as usize;
                 let state = &self.vertex_state[rank];
                 let e = state.energy + scratch.delta[rank];
-                without.floors[rank] = addition_floor(e, state.cover.len() - 1);
+                run[bit as usize] = addition_floor(e, state.cover.len() - 1);
             }
-            if end - base == 64 {
-                without.blocks[b as usize] = block_floor_sum(&without.floors[base..], u64::MAX);
-            }
+            let at = b as usize * PREFIX;
+            let scale = prefix_sums(&run[..end - base], &mut without.prefix[at..at + PREFIX]);
+            without.scale = without.scale.max(scale);
         }
         let alpha = self.params.energy.alpha;
         let bounds = targets
@@ -1985,12 +1997,11 @@ impl Greedy {
         blocks.sort_unstable();
         blocks.dedup();
         for b in blocks {
-            if let Some(run) = self
-                .add_floor
-                .get((b as usize) << 6..((b as usize) + 1) << 6)
-            {
-                self.add_floor_blocks[b as usize] = block_floor_sum(run, u64::MAX);
-            }
+            let base = (b as usize) << 6;
+            let run = &self.add_floor[base..(base + 64).min(self.add_floor.len())];
+            let at = b as usize * PREFIX;
+            let scale = prefix_sums(run, &mut self.add_floor_prefix[at..at + PREFIX]);
+            self.floor_scale = self.floor_scale.max(scale);
         }
     }
 
@@ -2025,9 +2036,9 @@ impl Greedy {
         // block sum behind them, `pure`) keeps them when the addition lowered no ⌊w⌋ on its V₂:
         // an addition only raises v(f), so ΔE_v of adding o (Σ_C(o) 2v − 1) and of relocating onto
         // it (+(2v − 1) on C(o) \ C(g), where g, not dirty, kept C(g)'s v) cannot fall; every ⌊w⌋
-        // on V₂(o) is no lower; the sums run in the same order over no smaller terms, so each
-        // recomputed bound would be at least the key it replaces, itself at most the new cost.
-        // Such a candidate needs no version bump and no re-costing (amo: about a third of them).
+        // on V₂(o) is no lower. The key it holds is at most the old sums' exact value (its
+        // slack and the prefix-sum rounding term cover their rounding), which is at most the new
+        // sums' exact value, which is at most the new cost. Such a candidate needs no version bump and no re-costing (amo: about a third of them).
         //
         // The other pure ones are not re-costed either: by the same argument a recomputed bound
         // would be at least the key in the queue minus α·Σ_{w ∈ V₂(o)} (how much ⌊w⌋ fell), so
