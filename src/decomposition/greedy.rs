@@ -430,8 +430,8 @@ struct AdditionSums {
     stamps: Box<[u64]>,
     sums: Box<[f64]>,
     /// The vertex changes behind `sums`, one per vertex of V₂ in block order (allocated by the
-    /// first exact evaluation): a block whose stamp moved recomputes only its vertices whose own
-    /// stamp moved, and a bound reads the others' exact changes.
+    /// second exact evaluation, empty before): a block whose stamp moved recomputes only its
+    /// vertices whose own stamp moved ([`Greedy::block_addition`]).
     changes: Box<[f64]>,
     floor_stamps: Box<[u64]>,
     floor_sums: Box<[f64]>,
@@ -1403,23 +1403,48 @@ impl Greedy {
             .lock()
             .expect("sum cache");
         let sums = slot.get_or_insert_with(|| AdditionSums::new(a.vertices.block_count()));
-        if sums.changes.len() != a.vertices.len() {
-            sums.changes = vec![0.0; a.vertices.len()].into();
+        // The vertex changes are kept from a candidate's second exact evaluation on (its first
+        // keeps block sums only): on a large mesh most candidates are evaluated once (amo: 15.6M
+        // vertex changes of first evaluations against 2.4M of later ones), and keeping theirs would
+        // cost memory for nothing. The second evaluation starts over, with the same bits.
+        let n = a.vertices.len();
+        if sums.changes.len() != n && sums.stamps.iter().any(|&s| s != u64::MAX) {
+            sums.changes = vec![0.0; n].into();
             sums.stamps.fill(u64::MAX);
         }
+        let kept = sums.changes.len() == n;
         let mut total = 0.0;
         let mut at = 0;
         for (i, (b, mask)) in a.vertices.blocks().enumerate() {
-            let changes = &mut sums.changes[at..at + mask.count_ones() as usize];
-            at += changes.len();
+            let len = mask.count_ones() as usize;
             let stamp = self.block_stamp[b as usize];
             if sums.stamps[i] != stamp {
-                sums.sums[i] = self.block_addition(a, b, mask, sums.stamps[i], changes);
+                sums.sums[i] = if kept {
+                    let changes = &mut sums.changes[at..at + len];
+                    self.block_addition(a, b, mask, sums.stamps[i], changes)
+                } else {
+                    self.block_addition_walk(a, b, mask)
+                };
                 sums.stamps[i] = stamp;
             }
+            at += len;
             total += sums.sums[i];
         }
         total
+    }
+
+    /// [`Greedy::block_addition`] without kept changes: every rank of `mask` where adding `a` can
+    /// change E_f(w), in rank order (the same bits).
+    fn block_addition_walk(&self, a: &CandidateSets, b: u32, mask: u64) -> f64 {
+        let mut sum = 0.0;
+        for bit in Bits(mask) {
+            let rank = b << 6 | bit;
+            let view = a.frame.view(a.id, self.order.positions[rank as usize]);
+            if view.in_zone() || !self.zone_free(rank) {
+                sum += self.vertex_change(rank, None, Some(view));
+            }
+        }
+        sum
     }
 
     /// ΔE_f of deleting the placed generator `g` (sets `r`): the sum over the blocks of V₂, in rank
