@@ -1327,7 +1327,6 @@ impl Greedy {
             (None, None) => 0,
         };
 
-        let eval = |w: u32, view: Option<CornerView>| self.vertex_change(w, removed, view);
         let zone_free = |w: u32| self.zone_free(w);
         let mut conformity = 0.0;
         if let (None, Some(a)) = (rem, add) {
@@ -1364,12 +1363,7 @@ impl Greedy {
                     let rank = b << 6 | bit;
                     scratch.second_vertices.insert(rank);
                     if old != stamp && (old == u64::MAX || self.vertex_stamp[rank as usize] > old) {
-                        let view = a.frame.view(a.id, self.order.positions[rank as usize]);
-                        *c = if view.in_zone() || !zone_free(rank) {
-                            eval(rank, Some(view))
-                        } else {
-                            0.0
-                        };
+                        *c = self.added_view_change(a, rank, removed);
                     }
                     conformity += *c;
                 }
@@ -1436,15 +1430,22 @@ impl Greedy {
     /// [`Greedy::block_addition`] without kept changes: every rank of `mask` where adding `a` can
     /// change E_f(w), in rank order (the same bits).
     fn block_addition_walk(&self, a: &CandidateSets, b: u32, mask: u64) -> f64 {
-        let mut sum = 0.0;
-        for bit in Bits(mask) {
-            let rank = b << 6 | bit;
-            let view = a.frame.view(a.id, self.order.positions[rank as usize]);
-            if view.in_zone() || !self.zone_free(rank) {
-                sum += self.vertex_change(rank, None, Some(view));
-            }
+        Bits(mask)
+            .map(|bit| self.added_view_change(a, b << 6 | bit, None))
+            .fold(0.0, |sum, c| sum + c)
+    }
+
+    /// The change of E_f(w) at rank `rank` when `a` is added (and `removed` removed): +0.0 where
+    /// a's view of w is out of zone and w zone-free, which leaves any sum (never −0.0) as a walk
+    /// skipping the vertex would.
+    #[inline]
+    fn added_view_change(&self, a: &CandidateSets, rank: u32, removed: Option<u32>) -> f64 {
+        let view = a.frame.view(a.id, self.order.positions[rank as usize]);
+        if view.in_zone() || !self.zone_free(rank) {
+            self.vertex_change(rank, removed, Some(view))
+        } else {
+            0.0
         }
-        sum
     }
 
     /// ΔE_f of deleting the placed generator `g` (sets `r`): the sum over the blocks of V₂, in rank
@@ -1514,12 +1515,7 @@ impl Greedy {
         for (c, bit) in changes.iter_mut().zip(Bits(mask)) {
             let rank = b << 6 | bit;
             if old == u64::MAX || self.vertex_stamp[rank as usize] > old {
-                let view = a.frame.view(a.id, self.order.positions[rank as usize]);
-                *c = if view.in_zone() || !self.zone_free(rank) {
-                    self.vertex_change(rank, None, Some(view))
-                } else {
-                    0.0
-                };
+                *c = self.added_view_change(a, rank, None);
             }
             sum += *c;
         }

@@ -610,10 +610,9 @@ fn covering_set_corners(
     let tol_facet = 2.0 * tol_vertex;
     let skippable = |h: u32, (cs, ct): (f64, f64), best: &[(f64, f64, u32); 4]| {
         let rho = input.hot.radii[h as usize];
-        let tol = tol_facet;
         let (rs, rt) = (rho * inv_u_len, rho * inv_v_len);
         SIGNS.iter().zip(best).all(|(&(sigma, tau), b)| {
-            let lower = ((cs - sigma).abs() - rs).max((ct - tau).abs() - rt) - tol;
+            let lower = ((cs - sigma).abs() - rs).max((ct - tau).abs() - rt) - tol_facet;
             lower > b.0
         })
     };
@@ -634,10 +633,9 @@ fn covering_set_corners(
             let p = input.hot.vertex_positions[vertex as usize];
             let dp = p - center;
             let (ps, pt) = (dp.dot(u) * inv_uu, dp.dot(v) * inv_vv);
-            let tol = tol_vertex;
             for (k, t) in targets.iter().enumerate() {
                 let (sigma, tau) = SIGNS[k];
-                let lower = (ps - sigma).abs().max((pt - tau).abs()) - tol;
+                let lower = (ps - sigma).abs().max((pt - tau).abs()) - tol_vertex;
                 if lower > best[k].0 {
                     continue;
                 }
