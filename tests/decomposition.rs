@@ -555,6 +555,76 @@ fn candidate_net_decimates_and_keeps_the_invariants() {
     assert_eq!(g.coverage_energy(), 0);
 }
 
+/// Decision 0020: with the metric stage's corner vertices deferred, the decomposition finds each
+/// candidate's over its covering set, and the collapse each region generator's. They equal the
+/// metric stage's own corners (the same C(g), the same total order), so a decomposition with
+/// deferred corners places the same generators with the same energies, with every facet's
+/// candidate and with an ε-net. The deferred metrics themselves are the full ones without corners.
+#[test]
+fn deferred_corner_vertices_give_the_same_decomposition() {
+    use rectmesh::decomposition::{CandidateSelection, DecompositionInput, facet_corners};
+    use rectmesh::epoch::EpochSet;
+    use rectmesh::metric::{
+        CornerVertices, FacetMetric, MetricParams, NO_CORNERS, compute_metrics,
+    };
+    let net = CandidateSelection::Net {
+        metric_tolerance: 0.2,
+        normal_tolerance_deg: 5.0,
+    };
+    for (mesh, selection) in [
+        (shape(Shape::Torus, 14, 0.3), CandidateSelection::All),
+        (shape(Shape::Ellipsoid, 12, 0.2), CandidateSelection::All),
+        (shape(Shape::Ellipsoid, 20, 0.0), net),
+    ] {
+        let full = prepared(mesh, 15.0);
+        let metric_params = MetricParams {
+            epsilon_deg: 15.0,
+            corner_vertices: CornerVertices::Deferred,
+            ..MetricParams::default()
+        };
+        let mut deferred = vec![FacetMetric::default(); full.metrics.len()];
+        compute_metrics(&full.metric_input(), &metric_params, &mut deferred, &|_| {});
+        for (f, (d, m)) in deferred.iter().zip(&full.metrics).enumerate() {
+            assert!(m.has_corners() && !d.has_corners(), "facet {f}");
+            assert_eq!(
+                *d,
+                FacetMetric {
+                    corners: NO_CORNERS,
+                    ..*m
+                },
+                "facet {f}"
+            );
+        }
+        let input = DecompositionInput::new(
+            &full.mesh,
+            &full.geometry,
+            &deferred,
+            &full.topology,
+            full.cos_epsilon,
+        );
+        let (mut seen, mut stack) = (EpochSet::new(deferred.len()), Vec::new());
+        for (f, m) in full.metrics.iter().enumerate() {
+            let found = facet_corners(&input, f as u32, &mut seen, &mut stack);
+            assert_eq!(found, m.corners, "facet {f}: corner vertices");
+        }
+        let with = DecompositionParams {
+            candidates: selection,
+            ..params(0.5)
+        };
+        let mut reference = Greedy::new(&full.input(), with);
+        reference.run(&full.input());
+        let mut g = Greedy::new(&input, with);
+        g.run(&input);
+        assert_eq!(g.generators(), reference.generators());
+        assert_eq!(g.coverage_energy(), reference.coverage_energy());
+        assert_eq!(
+            g.conformity_energy().to_bits(),
+            reference.conformity_energy().to_bits()
+        );
+        assert_energies_exact(&g, &input);
+    }
+}
+
 /// The automatic selection: its covering-work estimate is within a factor 2 of Σ_f |C(f)|
 /// measured by flooding every facet, it takes the ε-net (τ_m 0.5, τ_n ε/3) above its limit and
 /// every facet below, and a greedy built with it reports the selection it built.

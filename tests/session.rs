@@ -6,7 +6,7 @@ use glam::DVec3;
 use rectmesh::TriMesh;
 use rectmesh::components::{FacetGeometry, FacetId, VertexId};
 use rectmesh::decomposition::{Candidates, DecompositionInput, EnergyParams, energy_from_scratch};
-use rectmesh::metric::FacetMetric;
+use rectmesh::metric::{FacetMetric, NO_CORNERS};
 use rectmesh::shapes::{Shape, ShapeParams, generate};
 use rectmesh_systems::metric::MetricReport;
 use rectmesh_systems::{
@@ -379,8 +379,13 @@ fn a_local_edit_recomputes_few_metrics_exactly() {
     );
     let metrics = session.metrics();
     assert_eq!(metrics.len(), n);
+    // The engine defers the corner vertices to the decomposition (decision 0020).
     for (f, (m, r)) in metrics.iter().zip(&reference.metrics).enumerate() {
-        assert_eq!(m, r, "facet {f}");
+        let r = FacetMetric {
+            corners: NO_CORNERS,
+            ..*r
+        };
+        assert_eq!(*m, r, "facet {f}");
     }
     let report = *session.world().resource::<MetricReport>();
     assert_eq!(report.incremental_runs, 1);

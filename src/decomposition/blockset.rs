@@ -137,6 +137,10 @@ pub struct MeshOrder {
     pub(crate) positions: Vec<glam::DVec3>,
     /// The box of each facet's three vertices (min, max), by facet rank.
     pub(crate) boxes: Vec<[glam::DVec3; 2]>,
+    /// By facet rank, the largest distance from c(f) to a vertex of f, rounded up by a relative
+    /// 10⁻⁹, and |c(f)|₁ + 2ρ, which bounds |p|₁ over f's vertices: what the corner search's
+    /// facet pre-filter reads.
+    pub(crate) radii: Vec<[f64; 2]>,
 }
 
 impl MeshOrder {
@@ -164,6 +168,7 @@ impl MeshOrder {
             triangles,
             positions: Vec::new(),
             boxes: Vec::new(),
+            radii: Vec::new(),
         };
         order.refresh(input);
         order
@@ -184,6 +189,19 @@ impl MeshOrder {
             .map(|t| {
                 let [a, b, c] = t.map(|v| positions[v as usize]);
                 [a.min(b).min(c), a.max(b).max(c)]
+            })
+            .collect();
+        self.radii = self
+            .triangles
+            .iter()
+            .zip(&self.centroids)
+            .map(|(t, &c)| {
+                let r = t
+                    .iter()
+                    .map(|&v| positions[v as usize].distance(c))
+                    .fold(0.0, f64::max)
+                    * (1.0 + 1e-9);
+                [r, c.abs().element_sum() + 2.0 * r]
             })
             .collect();
     }

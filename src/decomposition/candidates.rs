@@ -17,6 +17,7 @@ use crate::components::FacetGeometry;
 use crate::decomposition::blockset::{BlockBuilder, MeshOrder};
 use crate::epoch::EpochSet;
 use crate::metric::FacetMetric;
+use crate::metric::corners::{CornerSearch, CoveringFrame};
 use crate::topology::{NO_FACET, Topology};
 use glam::{DVec3, Vec3A};
 use obvhs::BvhBuildParams;
@@ -113,32 +114,6 @@ impl FloodScratch {
     }
 }
 
-/// d∞ to Γ in a metric with the reciprocal scales precomputed: max(|Γp·u|/‖u‖², |Γp·v|/‖v‖²)
-/// as max(|Γp·û|, |Γp·v̂|) with û = u/‖u‖², v̂ = v/‖v‖² (the floods evaluate it per facet and
-/// vertex; it agrees with [`FacetMetric::linf`] to a few ulps).
-#[derive(Clone, Copy, Debug)]
-struct LinfFrame {
-    center: DVec3,
-    u: DVec3,
-    v: DVec3,
-}
-
-impl LinfFrame {
-    fn new(m: &FacetMetric) -> Self {
-        LinfFrame {
-            center: m.center,
-            u: m.u / m.u.length_squared(),
-            v: m.v / m.v.length_squared(),
-        }
-    }
-
-    #[inline]
-    fn linf(&self, p: DVec3) -> f64 {
-        let d = p - self.center;
-        d.dot(self.u).abs().max(d.dot(self.v).abs())
-    }
-}
-
 /// Grows `extent` (when tracked) by the vertices of the facet of rank `h`.
 #[inline]
 fn grow_extent(order: &MeshOrder, h: u32, extent: &mut Option<(DVec3, DVec3)>) {
@@ -159,7 +134,7 @@ pub fn covering_ranks(
     scratch: &mut FloodScratch,
     out: &mut Vec<u32>,
 ) {
-    let m = LinfFrame::new(&input.metrics[g as usize]);
+    let m = CoveringFrame::new(&input.metrics[g as usize]);
     let gr = order.facets.rank(g);
     let ng = order.normals[gr as usize];
     out.clear();
@@ -198,6 +173,65 @@ pub fn covering_set(
     }
 }
 
+/// The corner vertices of the candidate with metric `m` whose covering set is `covering` (facet
+/// ranks of `order`): m's own when the metric stage computed them, else found over those facets'
+/// vertices ([`CornerSearch`]; the same result, as C(g) is the same set). A facet is examined only
+/// when a vertex within its radius of its centroid could win a corner.
+pub(crate) fn candidate_corners(order: &MeshOrder, m: &FacetMetric, covering: &[u32]) -> [u32; 4] {
+    if m.has_corners() {
+        return m.corners;
+    }
+    let mut search = CornerSearch::new(m);
+    for &h in covering {
+        let [radius, norm1] = order.radii[h as usize];
+        let centre = search.frame().coords(order.centroids[h as usize]);
+        if search.may_improve(centre, radius, norm1) {
+            for v in order.triangles[h as usize] {
+                search.offer(order.positions[v as usize], order.vertices.element(v));
+            }
+        }
+    }
+    search.corners()
+}
+
+/// The corner vertices of the candidate of facet `g` (an id), as [`candidate_corners`] finds
+/// them, flooding C(g) over the facet ids with the buffers `seen` and `stack` when the metric
+/// stage deferred them; for callers without a [`MeshOrder`] (the meshing stage's collapse).
+pub fn facet_corners(
+    input: &DecompositionInput<'_>,
+    g: u32,
+    seen: &mut EpochSet,
+    stack: &mut Vec<u32>,
+) -> [u32; 4] {
+    let m = &input.metrics[g as usize];
+    if m.has_corners() {
+        return m.corners;
+    }
+    let frame = CoveringFrame::new(m);
+    let ng = input.geometry[g as usize].normal;
+    let mut search = CornerSearch::new(m);
+    seen.clear();
+    seen.insert(g);
+    stack.clear();
+    stack.push(g);
+    while let Some(h) = stack.pop() {
+        for v in input.triangles[h as usize] {
+            search.offer(input.positions[v as usize], v);
+        }
+        for &k in &input.topology.neighbors[h as usize] {
+            if k == NO_FACET || seen.contains(k) {
+                continue;
+            }
+            let gk = &input.geometry[k as usize];
+            if gk.normal.dot(ng) >= input.cos_epsilon && frame.covers(gk.centroid) {
+                seen.insert(k);
+                stack.push(k);
+            }
+        }
+    }
+    search.corners()
+}
+
 /// V₂(g) as vertex ranks of `order` into `out` (a deterministic order), given C(g) as the facet
 /// ranks `covering` ([`covering_ranks`]).
 pub fn vertex_cover_ranks(
@@ -208,7 +242,7 @@ pub fn vertex_cover_ranks(
     scratch: &mut FloodScratch,
     out: &mut Vec<u32>,
 ) {
-    let m = LinfFrame::new(&input.metrics[g as usize]);
+    let m = CoveringFrame::new(&input.metrics[g as usize]);
     let normal = input.metrics[g as usize].normal;
     out.clear();
     scratch.vertices.clear();
@@ -389,8 +423,10 @@ fn rectangles_match(k: &MatchFrame, h: &FacetMetric, tol: f64, cos_normal: f64) 
 }
 
 /// What [`Candidates::select_with`] keeps of each candidate: `keep(g, C(g), V₂(g), builder)`,
-/// C(g) and V₂(g) as ranks of the [`MeshOrder`] the candidates are built with.
-pub type KeepSets<'a, T> = dyn Fn(u32, &[u32], &[u32], &mut BlockBuilder) -> T + Sync + 'a;
+/// C(g) and V₂(g) as ranks of the [`MeshOrder`] the candidates are built with, and the
+/// candidate's corner vertices.
+pub type KeepSets<'a, T> =
+    dyn Fn(u32, &[u32], &[u32], [u32; 4], &mut BlockBuilder) -> T + Sync + 'a;
 
 /// One candidate generator.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -399,6 +435,9 @@ pub struct Candidate {
     pub facet: u32,
     /// |C|, the size of its covering set.
     pub covering_size: u32,
+    /// Its corner vertices ([`FacetMetric::corners`]): the metric stage's, or found over C when
+    /// they were deferred ([`candidate_corners`]).
+    pub corners: [u32; 4],
 }
 
 /// The candidate generators of a surface and a BVH over their V₂ bounding boxes.
@@ -492,6 +531,7 @@ struct FacetFlood<T> {
     size: u32,
     bounds: Aabb,
     reach: f64,
+    corners: [u32; 4],
     kept: Option<T>,
 }
 
@@ -542,13 +582,15 @@ fn flood_rest<T>(
         size: 0,
         bounds: Aabb::empty(),
         reach: 0.0,
+        corners: mine.corners,
         kept: None,
     };
     if rep == g {
         vertex_cover_ranks(input, order, g, cov, scratch, verts);
         (flood.bounds, flood.reach) = v2_bounds(order, mine, verts);
         flood.size = cov.len() as u32;
-        flood.kept = Some(keep(g, cov, verts, &mut scratch.blocks));
+        flood.corners = candidate_corners(order, mine, cov);
+        flood.kept = Some(keep(g, cov, verts, flood.corners, &mut scratch.blocks));
     }
     let (lo, hi) = scratch.extent.take().expect("tracked");
     flood.extent = outward_aabb(lo, hi);
@@ -674,7 +716,7 @@ fn net_floods<T: Send>(
 impl Candidates {
     /// Builds the candidates that `selection` asks for.
     pub fn select(input: &DecompositionInput<'_>, selection: CandidateSelection) -> Self {
-        Candidates::select_with(input, &MeshOrder::of(input), selection, &|_, _, _, _| ()).0
+        Candidates::select_with(input, &MeshOrder::of(input), selection, &|_, _, _, _, _| ()).0
     }
 
     /// [`Candidates::select`], also returning `keep(g, C(g), V₂(g), builder)` for each candidate
@@ -764,7 +806,7 @@ impl Candidates {
 
     /// Builds the candidates of every facet (in parallel on the current rayon pool).
     pub fn new(input: &DecompositionInput<'_>) -> Self {
-        Candidates::all(input, &MeshOrder::of(input), &|_, _, _, _| ()).0
+        Candidates::all(input, &MeshOrder::of(input), &|_, _, _, _, _| ()).0
     }
 
     /// [`Candidates::new`] with the `keep` of [`Candidates::select_with`].
@@ -802,6 +844,7 @@ impl Candidates {
                 list.push(Candidate {
                     facet: g as u32,
                     covering_size: flood.size,
+                    corners: flood.corners,
                 });
                 bounds.push(flood.bounds);
                 reaches.push(flood.reach);
@@ -901,11 +944,16 @@ impl Candidates {
         }
         let mut extent = self.extent.clone();
         let mut flood_extent = HashMap::with_capacity(floods.len());
-        let mut fresh: Vec<(u32, u32, Aabb, f64, T)> = Vec::new();
+        let mut fresh: Vec<(Candidate, Aabb, f64, T)> = Vec::new();
         for (g, flood) in floods {
             flood_extent.insert(g, flood.extent);
             if let Some(t) = flood.kept {
-                fresh.push((g, flood.size, flood.bounds, flood.reach, t));
+                let candidate = Candidate {
+                    facet: g,
+                    covering_size: flood.size,
+                    corners: flood.corners,
+                };
+                fresh.push((candidate, flood.bounds, flood.reach, t));
             }
         }
         for (i, &g) in reflood.iter().enumerate() {
@@ -930,7 +978,7 @@ impl Candidates {
             .peekable();
         loop {
             let take_old = match (old.peek(), fresh.peek()) {
-                (Some(&c), Some(f)) => self.list[c].facet < f.0,
+                (Some(&c), Some(f)) => self.list[c].facet < f.0.facet,
                 (Some(_), None) => true,
                 (None, Some(_)) => false,
                 (None, None) => break,
@@ -943,11 +991,8 @@ impl Candidates {
                 bounds.push(self.bounds[c]);
                 reaches.push(self.reach[c]);
             } else {
-                let (g, size, aabb, reach, t) = fresh.next().expect("peeked");
-                list.push(Candidate {
-                    facet: g,
-                    covering_size: size,
-                });
+                let (candidate, aabb, reach, t) = fresh.next().expect("peeked");
+                list.push(candidate);
                 bounds.push(aabb);
                 reaches.push(reach);
                 made.push((at, t));

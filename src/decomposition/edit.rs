@@ -82,7 +82,8 @@ pub(crate) fn reflood_set(
             let extent = &candidates.extent[g];
             metric_changed[g]
                 || metric_changed[rep as usize]
-                || m.corners.iter().any(|&c| moved[c as usize])
+                // Deferred corners are vertices of C(g)'s facets, inside the extent tested below.
+                || (m.has_corners() && m.corners.iter().any(|&c| moved[c as usize]))
                 || changed_centers.contains(&m.center.to_array().map(f64::to_bits))
                 || boxes.iter().any(|b| b.intersect_aabb(extent))
         })

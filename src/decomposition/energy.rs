@@ -66,8 +66,9 @@ pub struct CornerFrame {
 }
 
 impl CornerFrame {
-    /// The frame of metric `m` on the mesh of `input`.
-    pub fn new(input: &DecompositionInput<'_>, m: &FacetMetric) -> Self {
+    /// The frame of metric `m` with the corner vertices `corners` (m's own, or found over the
+    /// candidate's covering set when the metric stage deferred them) on the mesh of `input`.
+    pub fn new(input: &DecompositionInput<'_>, m: &FacetMetric, corners: [u32; 4]) -> Self {
         CornerFrame {
             center: m.center,
             u: m.u,
@@ -75,7 +76,7 @@ impl CornerFrame {
             inv_u2: 1.0 / m.u.length_squared(),
             inv_v2: 1.0 / m.v.length_squared(),
             inv_gbar: 2.0 / (m.u.length() + m.v.length()),
-            corners: m.corners.map(|c| input.positions[c as usize]),
+            corners: corners.map(|c| input.positions[c as usize]),
         }
     }
 
@@ -131,12 +132,6 @@ pub struct CornerView {
 }
 
 impl CornerView {
-    /// The view of vertex `w` from the generator with generator facet `g_facet`.
-    pub fn new(input: &DecompositionInput<'_>, generator: u32, g_facet: u32, w: u32) -> Self {
-        let frame = CornerFrame::new(input, &input.metrics[g_facet as usize]);
-        frame.view(generator, input.positions[w as usize])
-    }
-
     /// Φ > 0: the vertex lies in the generator's corner zone.
     pub fn in_zone(&self) -> bool {
         self.weight > 0.0
@@ -177,16 +172,17 @@ impl EnergyParams {
     }
 }
 
-/// E_f(w) from scratch for the generators (given as (id, generator facet)) covering vertex `w`.
+/// E_f(w) from scratch for the generators (given as (id, frame)) covering vertex `w`.
 pub fn vertex_energy(
     input: &DecompositionInput<'_>,
     params: &EnergyParams,
     w: u32,
-    covering: &[(u32, u32)],
+    covering: &[(u32, &CornerFrame)],
 ) -> f64 {
+    let p = input.positions[w as usize];
     let views: Vec<CornerView> = covering
         .iter()
-        .map(|&(id, facet)| CornerView::new(input, id, facet, w))
+        .map(|&(id, frame)| frame.view(id, p))
         .collect();
     let mut sum = 0.0;
     for i in 0..views.len() {

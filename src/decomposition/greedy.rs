@@ -25,7 +25,7 @@
 
 use super::blockset::{Bits, BlockBuilder, BlockSet, CountPlanes, MeshOrder, RankBitmap};
 use super::candidates::{
-    CandidateSelection, Candidates, DecompositionInput, FloodScratch, covering_ranks,
+    Candidate, CandidateSelection, Candidates, DecompositionInput, FloodScratch, covering_ranks,
     vertex_cover_ranks,
 };
 use super::edit::{SurfaceEdit, reflood_set};
@@ -241,7 +241,7 @@ impl Ord for Entry {
 
 /// The covering set C and vertex neighbourhood V₂ of a candidate as block sets over the mesh's
 /// spatial orders ([`MeshOrder`]), with what its view of a vertex of V₂ needs ([`CornerFrame`]):
-/// views are computed as the sets are read, equal to [`CornerView::new`].
+/// views are computed as the sets are read, equal to [`CornerFrame::view`].
 #[derive(Clone, Debug, Default)]
 struct CandidateSets {
     /// The candidate.
@@ -260,26 +260,34 @@ impl CandidateSets {
         input: &DecompositionInput<'_>,
         order: &MeshOrder,
         c: u32,
-        g: u32,
+        candidate: Candidate,
         scratch: &mut FloodScratch,
     ) -> Self {
         let mut facets = std::mem::take(&mut scratch.facet_list);
         let mut vertices = std::mem::take(&mut scratch.vertex_list);
+        let g = candidate.facet;
         covering_ranks(input, order, g, scratch, &mut facets);
         vertex_cover_ranks(input, order, g, &facets, scratch, &mut vertices);
-        let sets = Self::from_lists(input, order, c, g, &facets, &vertices, &mut scratch.blocks);
+        let sets = Self::from_lists(
+            input,
+            order,
+            c,
+            candidate,
+            &facets,
+            &vertices,
+            &mut scratch.blocks,
+        );
         scratch.facet_list = facets;
         scratch.vertex_list = vertices;
         sets
     }
 
-    /// The sets of candidate `c` (generator facet `g`) from its flooded lists C and V₂ (ranks of
-    /// `order`).
+    /// The sets of candidate `c` from its flooded lists C and V₂ (ranks of `order`).
     fn from_lists(
         input: &DecompositionInput<'_>,
         order: &MeshOrder,
         c: u32,
-        g: u32,
+        candidate: Candidate,
         facets: &[u32],
         vertices: &[u32],
         builder: &mut BlockBuilder,
@@ -288,7 +296,11 @@ impl CandidateSets {
             id: c,
             facets: builder.build_ranks(order.facets.blocks(), facets.iter().copied()),
             vertices: builder.build_ranks(order.vertices.blocks(), vertices.iter().copied()),
-            frame: CornerFrame::new(input, &input.metrics[g as usize]),
+            frame: CornerFrame::new(
+                input,
+                &input.metrics[candidate.facet as usize],
+                candidate.corners,
+            ),
         }
     }
 
@@ -303,7 +315,7 @@ impl CandidateSets {
     }
 
     /// The rank of each vertex of V₂ with the candidate's view of it (its quadrant corner χ and
-    /// the weight Φ(χ, w)/ḡ, as [`CornerView::new`] computes them), in increasing rank;
+    /// the weight Φ(χ, w)/ḡ, as [`CornerFrame::view`] computes them), in increasing rank;
     /// `positions` holds the vertex positions by rank.
     fn views<'a>(&'a self, positions: &'a [DVec3]) -> impl Iterator<Item = (u32, CornerView)> + 'a {
         self.vertices
@@ -362,20 +374,20 @@ impl SetCache {
         }
     }
 
-    /// C and V₂ of candidate `c` (generator facet `g`): the same lists whether cached or not.
-    /// Cached sets are lent, not reference-counted, so that hot evaluations stay free of atomics.
+    /// C and V₂ of candidate `c` (`candidate`): the same lists whether cached or not. Cached
+    /// sets are lent, not reference-counted, so that hot evaluations stay free of atomics.
     fn get(
         &self,
         input: &DecompositionInput<'_>,
         order: &MeshOrder,
         c: u32,
-        g: u32,
+        candidate: Candidate,
         scratch: &mut FloodScratch,
     ) -> SetsRef<'_> {
         if let Some(sets) = self.sets[c as usize].get() {
             return SetsRef::Cached(sets);
         }
-        let sets = Arc::new(CandidateSets::compute(input, order, c, g, scratch));
+        let sets = Arc::new(CandidateSets::compute(input, order, c, candidate, scratch));
         if self.sets[c as usize].set(sets.clone()).is_ok() {
             self.held.fetch_add(sets.bytes(), AtomicOrdering::Relaxed);
         }
@@ -839,8 +851,21 @@ impl Greedy {
             order,
             self.params.candidates,
             &reflood,
-            &|g, facets, vertices, builder| {
-                CandidateSets::from_lists(input, order, u32::MAX, g, facets, vertices, builder)
+            &|g, facets, vertices, corners, builder| {
+                let candidate = Candidate {
+                    facet: g,
+                    covering_size: facets.len() as u32,
+                    corners,
+                };
+                CandidateSets::from_lists(
+                    input,
+                    order,
+                    u32::MAX,
+                    candidate,
+                    facets,
+                    vertices,
+                    builder,
+                )
             },
         );
         // The candidates built anew have no queue entries yet.
@@ -1032,8 +1057,21 @@ impl Greedy {
             input,
             &order,
             params.candidates,
-            &|g, facets, vertices, builder| {
-                CandidateSets::from_lists(input, &order, u32::MAX, g, facets, vertices, builder)
+            &|g, facets, vertices, corners, builder| {
+                let candidate = Candidate {
+                    facet: g,
+                    covering_size: facets.len() as u32,
+                    corners,
+                };
+                CandidateSets::from_lists(
+                    input,
+                    &order,
+                    u32::MAX,
+                    candidate,
+                    facets,
+                    vertices,
+                    builder,
+                )
             },
         );
         for (c, s) in sets.iter_mut().enumerate() {
@@ -1309,7 +1347,7 @@ impl Greedy {
                 input,
                 &self.order,
                 a,
-                self.candidates.list[a as usize].facet,
+                self.candidates.list[a as usize],
                 scratch,
             )
         });
@@ -1627,7 +1665,7 @@ impl Greedy {
             input,
             &self.order,
             o,
-            self.candidates.list[o as usize].facet,
+            self.candidates.list[o as usize],
             scratch,
         );
         let (floor, used_exact) = self.addition_floor_sum(o, &sets, None);
@@ -1714,7 +1752,7 @@ impl Greedy {
                     input,
                     &self.order,
                     t,
-                    self.candidates.list[t as usize].facet,
+                    self.candidates.list[t as usize],
                     scratch,
                 );
                 let coverage = self.replacement_coverage(&rem, &add, scratch);
@@ -1904,8 +1942,16 @@ impl Greedy {
             self.unplace(r, &mut change);
         }
         if let Some(a) = added {
-            let g = self.candidates.list[a as usize].facet;
-            let sets = self.cache.get(input, &self.order, a, g, scratch).into_arc();
+            let sets = self
+                .cache
+                .get(
+                    input,
+                    &self.order,
+                    a,
+                    self.candidates.list[a as usize],
+                    scratch,
+                )
+                .into_arc();
             for rank in sets.facets.ranks() {
                 let f = self.order.facets.element(rank);
                 let v = &mut self.coverage[f as usize];
@@ -2099,7 +2145,7 @@ impl Greedy {
                                 input,
                                 &self.order,
                                 o,
-                                this.candidates.list[o as usize].facet,
+                                this.candidates.list[o as usize],
                                 &mut scratch,
                             ),
                         };
@@ -2367,26 +2413,33 @@ pub fn energy_from_scratch(
     generators: &[u32],
 ) -> (u64, f64) {
     let mut coverage = vec![0u32; input.geometry.len()];
-    let mut cover: Vec<Vec<(u32, u32)>> = vec![Vec::new(); input.positions.len()];
+    let mut cover: Vec<Vec<(u32, usize)>> = vec![Vec::new(); input.positions.len()];
     let mut scratch = FloodScratch::new(input.geometry.len(), input.positions.len());
     let order = MeshOrder::of(input);
     let (mut facets, mut vertices) = (Vec::new(), Vec::new());
-    for &c in generators {
+    let mut frames = Vec::with_capacity(generators.len());
+    for (i, &c) in generators.iter().enumerate() {
         let g = candidates.list[c as usize].facet;
         covering_ranks(input, &order, g, &mut scratch, &mut facets);
         vertex_cover_ranks(input, &order, g, &facets, &mut scratch, &mut vertices);
+        let corners = candidates.list[c as usize].corners;
+        frames.push(CornerFrame::new(input, &input.metrics[g as usize], corners));
         for &f in &facets {
             coverage[order.facets.element(f) as usize] += 1;
         }
         for &w in &vertices {
-            cover[order.vertices.element(w) as usize].push((c, g));
+            cover[order.vertices.element(w) as usize].push((c, i));
         }
     }
     let ev = coverage.iter().map(|&v| (v as i64 - 1).pow(2) as u64).sum();
     let ef = cover
         .iter()
         .enumerate()
-        .map(|(w, list)| vertex_energy(input, params, w as u32, list))
+        .map(|(w, list)| {
+            let list: Vec<(u32, &CornerFrame)> =
+                list.iter().map(|&(c, i)| (c, &frames[i])).collect();
+            vertex_energy(input, params, w as u32, &list)
+        })
         .sum();
     (ev, ef)
 }

@@ -12,7 +12,9 @@ pub mod energy;
 pub mod greedy;
 pub mod orphans;
 
-pub use candidates::{Candidate, CandidateSelection, Candidates, DecompositionInput};
+pub use candidates::{
+    Candidate, CandidateSelection, Candidates, DecompositionInput, facet_corners,
+};
 pub use edit::SurfaceEdit;
 pub use energy::{EnergyParams, Isolation};
 pub use greedy::{

@@ -13,7 +13,7 @@
 use crate::TriMesh;
 use crate::components::FacetGeometry;
 use crate::decomposition::DecompositionInput;
-use crate::metric::{FacetMetric, MetricInput, MetricParams, compute_metrics};
+use crate::metric::{CornerVertices, FacetMetric, MetricInput, MetricParams, compute_metrics};
 use crate::topology::Topology;
 
 /// The metric of every orphan facet (`coverage[f] == 0`) computed on the submesh of the orphan
@@ -67,7 +67,12 @@ pub fn orphan_metrics(
         .collect();
     let metric_input = MetricInput::new(&sub.positions, &sub.triangles, &geometry, &topology);
     let mut metrics = vec![FacetMetric::default(); orphans.len()];
-    compute_metrics(&metric_input, params, &mut metrics, &|_| {});
+    // Their corners are the sub-mesh's: computed here, whatever the caller defers.
+    let params = MetricParams {
+        corner_vertices: CornerVertices::Computed,
+        ..*params
+    };
+    compute_metrics(&metric_input, &params, &mut metrics, &|_| {});
     orphans
         .into_iter()
         .zip(metrics)

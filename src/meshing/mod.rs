@@ -13,12 +13,14 @@ pub mod quality;
 pub mod refine;
 
 use crate::PolyMesh;
-use crate::decomposition::DecompositionInput;
+use crate::decomposition::{DecompositionInput, facet_corners};
+use crate::epoch::EpochSet;
 use crate::metric::FacetMetric;
 use crate::topology::NO_FACET;
 use collapse::{CollapseInput, CollapseStats, collapse_short_edges};
 use extract::{Extraction, ExtractionStats, extract, extract_after_change};
 use partition::{Partition, PartitionChange, PartitionParams, partition, repartition};
+use rayon::prelude::*;
 use refine::{RefineParams, RefineStats, refine_regions, refine_to_tolerance};
 
 /// Parameters of the meshing stage.
@@ -204,11 +206,27 @@ pub fn remesh_after_change(
 /// Re-runs only the short-edge collapse of `meshing` with a new β (the partition and extraction
 /// do not depend on β).
 pub fn recollapse(input: &DecompositionInput<'_>, meshing: &mut Meshing, beta: f64) {
+    // The collapse reads each region generator's corner vertices: found over its covering set
+    // where the metric stage deferred them.
+    let n = input.geometry.len();
     let polygon_metric: Vec<FacetMetric> = meshing
         .partition
         .region_generator
-        .iter()
-        .map(|&g| input.metrics[g as usize])
+        .par_iter()
+        .map_init(
+            || None,
+            |buffers: &mut Option<(EpochSet, Vec<u32>)>, &g| {
+                let m = input.metrics[g as usize];
+                if m.has_corners() {
+                    return m;
+                }
+                let (seen, stack) = buffers.get_or_insert_with(|| (EpochSet::new(n), Vec::new()));
+                FacetMetric {
+                    corners: facet_corners(input, g, seen, stack),
+                    ..m
+                }
+            },
+        )
         .collect();
     let (facet_offsets, facet_ids) = meshing.partition.facets_by_region();
     let ex = &meshing.extraction;

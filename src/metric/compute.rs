@@ -2,10 +2,11 @@
 //! reuse certificate, `notes/algorithm.md` §1.2) and growing regions from a certified core where
 //! they nearly coincide (the normal-cell sandwich, §1.3).
 
+use super::corners::CornerSearch;
 use super::largest_rect::{OrientedRect, Segment2, largest_rect};
 use super::simplify::simplify_loop;
 use super::tolerance_region::{Hot, Region, Scratch, build_core, flood, flood_from_core};
-use super::{FacetMetric, MetricParams};
+use super::{CornerVertices, FacetMetric, MetricParams, NO_CORNERS};
 use crate::components::FacetGeometry;
 use crate::topology::{NO_FACET, Topology};
 use glam::{DVec2, DVec3};
@@ -286,6 +287,10 @@ pub fn compute_metrics(
         let mut cache: HashMap<[u64; 9], Vec<CachedCorners>> = HashMap::new();
         for (&g, &(rect, fell_back)) in members.iter().zip(&rects) {
             let metric = metric_from_rect(input, region, g, &rect);
+            if params.corner_vertices == CornerVertices::Deferred {
+                computed.push((g, metric, fell_back));
+                continue;
+            }
             let key = metric_key(&metric);
             let entries = cache.entry(key).or_default();
             let corners = match entries
@@ -491,7 +496,7 @@ fn rectangle_of_member(
     (rect, true)
 }
 
-/// The 3-D metric of member `g` from its 2-D rectangle (corners still unset).
+/// The 3-D metric of member `g` from its 2-D rectangle (corners [`NO_CORNERS`]).
 fn metric_from_rect(
     input: &MetricInput<'_>,
     region: &Region,
@@ -513,7 +518,7 @@ fn metric_from_rect(
         u,
         v,
         normal: region.normal,
-        corners: [0; 4],
+        corners: NO_CORNERS,
     }
 }
 
@@ -529,19 +534,20 @@ fn metric_of_member(
     shared.simplified();
     let (rect, fell_back) = rectangle_of_member(input, params, region, shared, g);
     let metric = metric_from_rect(input, region, g, &rect);
+    if params.corner_vertices == CornerVertices::Deferred {
+        return (metric, fell_back);
+    }
     let (_, corners) = covering_set_corners(input, &metric, g, scratch, false);
     (FacetMetric { corners, ..metric }, fell_back)
 }
 
 /// The covering set C(g) — the component of g in {h ∈ B(g) : d∞(c(h), Γ) ≤ 1}, with B(g) marked in
-/// `scratch` — and the metric corner vertices: for each corner point Γ ± u ± v the vertex of C(g)'s
-/// facets nearest in d∞, ties broken by Euclidean distance, then smaller id. With `keep_set`, C(g) is
-/// also returned as sorted facet ids.
+/// `scratch` and d∞ as [`super::corners::CoveringFrame::linf`] — and the metric corner vertices
+/// ([`CornerSearch`]). With `keep_set`, C(g) is also returned as sorted facet ranks.
 ///
-/// The corners are found during the flood: each vertex of a member facet is examined once (vertex
-/// stamps), which is exact because "nearest" is the minimum of a total order on
-/// (d∞, distance², id), independent of the order and multiplicity of the candidates. The d∞ tests
-/// use the same expressions as [`FacetMetric::linf`] and [`FacetMetric::linf_between`].
+/// The corners are found during the flood: each vertex of a member facet is offered once (vertex
+/// stamps), and a facet whose vertices provably cannot win a corner (its centroid's coordinates
+/// and radius, [`CornerSearch::may_improve`]) is not examined; both are exact.
 fn covering_set_corners(
     input: &MetricInput<'_>,
     metric: &FacetMetric,
@@ -551,119 +557,43 @@ fn covering_set_corners(
 ) -> (Vec<u32>, [u32; 4]) {
     let centroids = &input.hot.centroids[..];
     let neighbors = &input.hot.neighbors[..];
-    let (uu, vv) = (metric.u.length_squared(), metric.v.length_squared());
-    let (center, u, v) = (metric.center, metric.u, metric.v);
-    let (inv_uu, inv_vv) = (1.0 / uu, 1.0 / vv);
-    // Multiplying by the rounded reciprocals gives s and t within a relative 3·2⁻⁵³ of the
-    // divisions (for normal reciprocals), so outside a band of 1e-12 around 1 the comparison is
-    // decided without dividing; inside the band, and for degenerate u or v, the exact expression is
-    // evaluated. NaN patterns agree: with a normal reciprocal, a quotient is NaN iff its dot is.
-    let reciprocal = inv_uu.is_normal() && inv_vv.is_normal();
-    // The coordinates (s, t) = (D·u·(1/‖u‖²), D·v·(1/‖v‖²)) of p, D = p − Γ, from the rounded
-    // reciprocals; `covered` and `skippable` both read them, so each facet's are computed once.
-    let coords = |p: DVec3| {
-        let d = p - center;
-        (d.dot(u) * inv_uu, d.dot(v) * inv_vv)
-    };
-    // d∞(p, Γ) ≤ 1, as `FacetMetric::linf`, given p's `coords`.
-    let covered = |p: DVec3, (s, t): (f64, f64)| {
-        if reciprocal && let Some(inside) = super::reciprocal_decides(s.abs().max(t.abs()), 1.0) {
-            return inside;
-        }
-        let d = p - center;
-        (d.dot(u) / uu).abs().max((d.dot(v) / vv).abs()) <= 1.0
-    };
-    let targets = metric.corner_points();
-    let mut best = [(f64::INFINITY, f64::INFINITY, u32::MAX); 4];
-    // Exact pre-filter of corner candidates. With D = p − Γ, s = D·u/‖u‖², t = D·v/‖v‖², the
-    // exact d∞(Γ + σu + τv, p) is max(|s − σ − τ u·v/‖u‖²|, |t − τ − σ u·v/‖v‖²|) up to rounding.
-    // u ⟂ v to rounding, and every other rounding (of the corner point, the differences, the dots, the
-    // divisions and of s, t themselves) is below ~10 ulp of (|p|₁ + |Γ|₁ + |u|₁ + |v|₁)/‖v‖, so
-    // `lower` = max(|s − σ|, |t − τ|) − tol with the generous tol below is a lower bound of the
-    // computed d∞. A vertex whose bound exceeds a corner's best d∞ cannot win that corner (the
-    // order compares d∞ first), so skipping its exact evaluation changes nothing. NaN or infinite
-    // bounds never skip.
-    let norm1 = |x: DVec3| x.abs().element_sum();
-    let inv_v = 1.0 / vv.sqrt();
-    // The u·v terms are ≲ 1e-16·max(1, ‖u‖/‖v‖), hence the aspect term.
-    let tol0 = 1e-12 * (norm1(center) + norm1(u) + norm1(v) + uu.sqrt()) * inv_v + 1e-9;
-    let tol1 = 1e-12 * inv_v;
-    // One tolerance for every vertex, from the largest |p|₁ of the mesh (a larger tol keeps the
-    // bound a lower bound, and only prunes a hair less).
-    let tol_vertex = tol0 + tol1 * input.hot.max_norm1;
-    const SIGNS: [(f64, f64); 4] = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)];
+    let mut search = CornerSearch::new(metric);
+    let frame = *search.frame();
+    let norm1 = input.hot.max_norm1;
     scratch.next_inner_epoch();
     let epoch = scratch.inner_epoch;
     let mut set = Vec::new();
     scratch.inner_stack.clear();
-    let (gs, gt) = coords(centroids[g as usize]);
+    let (gs, gt) = frame.coords(centroids[g as usize]);
     scratch.inner_stack.push((g, gs, gt));
     scratch.inner_stamp[g as usize] = epoch;
-    // A facet whose vertices all lie provably farther from every corner than its best so far
-    // is skipped without examining them: with (s_c, t_c) the centroid's coordinates and ρ the
-    // facet's radius, each vertex has |s − σ| ≥ |s_c − σ| − ρ/‖u‖ and |t − τ| ≥ |t_c − τ| − ρ/‖v‖,
-    // and the rounding of the centroid's coordinates is covered by a second `tol` (here, as for
-    // the vertices, with the mesh's largest |c|₁ + 2ρ: `Hot::max_norm1`). Skipping only
-    // vertices that cannot win a corner changes nothing (the same total order decides).
-    // 1/‖u‖ ≤ 1/‖v‖ = `inv_v`, each rounded up by a relative 10⁻⁹.
-    let (inv_u_len, inv_v_len) = (inv_uu.sqrt() * (1.0 + 1e-9), inv_v * (1.0 + 1e-9));
-    let tol_facet = 2.0 * tol_vertex;
-    let skippable = |h: u32, (cs, ct): (f64, f64), best: &[(f64, f64, u32); 4]| {
-        let rho = input.hot.radii[h as usize];
-        let (rs, rt) = (rho * inv_u_len, rho * inv_v_len);
-        SIGNS.iter().zip(best).all(|(&(sigma, tau), b)| {
-            let lower = ((cs - sigma).abs() - rs).max((ct - tau).abs() - rt) - tol_facet;
-            lower > b.0
-        })
-    };
     while let Some((h, hs, ht)) = scratch.inner_stack.pop() {
         if keep_set {
             set.push(h);
         }
-        let vertices = if reciprocal && skippable(h, (hs, ht), &best) {
-            [].as_slice()
-        } else {
-            &input.hot.triangles[h as usize][..]
-        };
-        for &vertex in vertices {
-            if scratch.vertex_stamp[vertex as usize] == epoch {
-                continue;
-            }
-            scratch.vertex_stamp[vertex as usize] = epoch;
-            let p = input.hot.vertex_positions[vertex as usize];
-            let dp = p - center;
-            let (ps, pt) = (dp.dot(u) * inv_uu, dp.dot(v) * inv_vv);
-            for (k, t) in targets.iter().enumerate() {
-                let (sigma, tau) = SIGNS[k];
-                let lower = (ps - sigma).abs().max((pt - tau).abs()) - tol_vertex;
-                if lower > best[k].0 {
+        if search.may_improve((hs, ht), input.hot.radii[h as usize], norm1) {
+            for &vertex in &input.hot.triangles[h as usize] {
+                if scratch.vertex_stamp[vertex as usize] == epoch {
                     continue;
                 }
-                // d∞(t, p), as `FacetMetric::linf_between`.
-                let d = p - *t;
-                let linf = (d.dot(u).abs() / uu).max(d.dot(v).abs() / vv);
-                let cand = (
-                    linf,
-                    t.distance_squared(p),
+                scratch.vertex_stamp[vertex as usize] = epoch;
+                search.offer(
+                    input.hot.vertex_positions[vertex as usize],
                     input.hot.vertex_ids[vertex as usize],
                 );
-                if cand < best[k] {
-                    best[k] = cand;
-                }
             }
         }
         for &k in &neighbors[h as usize] {
             if k == NO_FACET || scratch.inner_stamp[k as usize] == epoch || !scratch.in_region(k) {
                 continue;
             }
-            let c = centroids[k as usize];
-            let st = coords(c);
-            if covered(c, st) {
+            let (s, t) = frame.coords(centroids[k as usize]);
+            if s.abs().max(t.abs()) <= 1.0 {
                 scratch.inner_stamp[k as usize] = epoch;
-                scratch.inner_stack.push((k, st.0, st.1));
+                scratch.inner_stack.push((k, s, t));
             }
         }
     }
     set.sort_unstable();
-    (set, best.map(|b| b.2))
+    (set, search.corners())
 }

@@ -22,6 +22,7 @@
 //! rocker-arm, fandisk, elephant and amo hashed identically to the plain floods' as well).
 
 mod compute;
+pub mod corners;
 pub mod dirty;
 pub mod largest_rect;
 pub mod simplify;
@@ -51,7 +52,8 @@ pub struct FacetMetric {
     /// n̄: the area-weighted average unit normal of the tolerance region.
     pub normal: DVec3,
     /// Corner vertices: the vertices of the covering set's facets nearest (d∞, then Euclidean, then
-    /// smaller id) to Γ − u − v, Γ + u − v, Γ + u + v and Γ − u + v, in that (counter-clockwise) order.
+    /// smaller id) to Γ − u − v, Γ + u − v, Γ + u + v and Γ − u + v, in that (counter-clockwise) order
+    /// ([`corners`]); [`NO_CORNERS`] when the metric stage deferred them.
     pub corners: [u32; 4],
 }
 
@@ -84,6 +86,11 @@ impl FacetMetric {
         [c - u - v, c + u - v, c + u + v, c - u + v]
     }
 
+    /// Whether the corner vertices are set (not [`NO_CORNERS`]).
+    pub fn has_corners(&self) -> bool {
+        self.corners != NO_CORNERS
+    }
+
     /// Aspect ratio ‖u‖ / ‖v‖ ≥ 1.
     pub fn aspect_ratio(&self) -> f64 {
         self.u.length() / self.v.length()
@@ -102,7 +109,25 @@ pub struct MetricParams {
     pub epsilon_deg: f64,
     /// The orientation search of the largest rectangle.
     pub search: RectSearch,
+    /// Whether the corner vertices are computed here or left to whoever needs them.
+    pub corner_vertices: CornerVertices,
 }
+
+/// Which facets the metric stage computes the corner vertices of.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum CornerVertices {
+    /// Every facet's: the metric as the paper defines it.
+    #[default]
+    Computed,
+    /// None: [`FacetMetric::corners`] is [`NO_CORNERS`], and whoever needs a facet's corners finds
+    /// them over its covering set with [`corners::CornerSearch`], with the same result. The
+    /// decomposition does so for its candidates only, which saves the metric stage's covering
+    /// floods (decision 0020).
+    Deferred,
+}
+
+/// [`FacetMetric::corners`] of a metric whose corners were deferred ([`CornerVertices::Deferred`]).
+pub const NO_CORNERS: [u32; 4] = [u32::MAX; 4];
 
 /// Decides `q ≤ bound` for a quotient q = x / y from `m`, x times the rounded reciprocal of y:
 /// for a normal reciprocal m is within a relative 3·2⁻⁵³ of q, so outside a band of 10⁻¹² around
@@ -124,6 +149,7 @@ impl Default for MetricParams {
         MetricParams {
             epsilon_deg: 15.0,
             search: RectSearch::default(),
+            corner_vertices: CornerVertices::default(),
         }
     }
 }

@@ -3,14 +3,17 @@
 use bevy_ecs::resource::Resource;
 use rectmesh::decomposition::DecompositionParams;
 use rectmesh::meshing::MeshingParams;
-use rectmesh::metric::MetricParams;
+use rectmesh::metric::{CornerVertices, MetricParams};
 use rectmesh::smoothing::SmoothingParams;
 use std::sync::Arc;
 
-/// Parameters of a remeshing run. Defaults follow the paper.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Resource)]
+/// Parameters of a remeshing run. Defaults follow the paper, but for the corner vertices of the
+/// facet metrics, which the engine defers to the decomposition ([`CornerVertices::Deferred`]):
+/// only candidates need them, and it finds them over the covering sets it floods anyway, with the
+/// same result (decision 0020).
+#[derive(Clone, Copy, Debug, PartialEq, Resource)]
 pub struct Params {
-    /// ε and the rectangle search.
+    /// ε, the rectangle search and whether the facets' corner vertices are computed.
     pub metric: MetricParams,
     /// Feature-preserving normal smoothing before the metric; `None` (the default) keeps the mesh's
     /// own normals.
@@ -25,6 +28,23 @@ pub struct Params {
     pub until: Stage,
     /// How the meshing stage redoes its work after a change of the generators or an edit.
     pub remeshing: Remeshing,
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Params {
+            metric: MetricParams {
+                corner_vertices: CornerVertices::Deferred,
+                ..MetricParams::default()
+            },
+            smoothing: None,
+            threads: None,
+            decomposition: DecompositionParams::default(),
+            meshing: MeshingParams::default(),
+            until: Stage::default(),
+            remeshing: Remeshing::default(),
+        }
+    }
 }
 
 /// How the meshing stage redoes its work after a change (decision 0016).

@@ -150,7 +150,7 @@ fn run_pipeline(run: RunInput) -> Result<RunOutcome, CliError> {
     let params = Params {
         metric: MetricParams {
             epsilon_deg: run.epsilon_deg,
-            ..MetricParams::default()
+            ..Params::default().metric
         },
         smoothing: run.smoothing,
         threads: run.threads,

@@ -117,6 +117,13 @@ fn main() {
                 refined_candidates: v[3],
             };
         }
+        // The pipeline defers the corner vertices to the decomposition (decision 0020);
+        // CORNERS=computed times the metric stage with every facet's corners.
+        if std::env::var("CORNERS").is_ok_and(|c| c == "computed") {
+            params.corner_vertices = rectmesh::metric::CornerVertices::Computed;
+        } else {
+            params.corner_vertices = rectmesh::metric::CornerVertices::Deferred;
+        }
         let mut metrics = vec![FacetMetric::default(); mesh.facet_count()];
         let t2 = Instant::now();
         let cache = std::env::var_os("METRIC_CACHE").map(PathBuf::from);
@@ -152,8 +159,9 @@ fn main() {
         );
         let mean_area: f64 = metrics.iter().map(|m| m.area()).sum::<f64>() / metrics.len() as f64;
         println!(
-            "  mean rectangle area {mean_area:.6e} | metric digest {:016x}",
-            metric_digest(&metrics)
+            "  mean rectangle area {mean_area:.6e} | metric digest {:016x} | rectangle digest {:016x}",
+            metric_digest(&metrics, true),
+            metric_digest(&metrics, false)
         );
         if std::env::var_os("NO_GREEDY").is_some() {
             continue;
@@ -276,9 +284,9 @@ fn write_generators(path: &std::path::Path, facets: usize, generators: &[u32]) {
     }
 }
 
-/// A hash of every bit of the metrics (Γ, u, v, n̄ and the corner vertices), for checking that a
-/// speed-up leaves the results bit-identical.
-fn metric_digest(metrics: &[FacetMetric]) -> u64 {
+/// A hash of every bit of the metrics (Γ, u, v, n̄ and, with `corners`, the corner vertices),
+/// for checking that a speed-up leaves the results bit-identical.
+fn metric_digest(metrics: &[FacetMetric], corners: bool) -> u64 {
     use std::hash::{DefaultHasher, Hasher};
     let mut h = DefaultHasher::new();
     for m in metrics {
@@ -287,8 +295,10 @@ fn metric_digest(metrics: &[FacetMetric]) -> u64 {
                 h.write_u64(c.to_bits());
             }
         }
-        for c in m.corners {
-            h.write_u32(c);
+        if corners {
+            for c in m.corners {
+                h.write_u32(c);
+            }
         }
     }
     h.finish()

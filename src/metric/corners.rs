@@ -1,0 +1,159 @@
+//! The covering set's d∞ test and the metric's corner vertices (paper §3–4), shared by the metric
+//! stage and the decomposition so that both find the same C(g) and the same corners bit for bit.
+//!
+//! C(g) is the connected component of g in {h ∈ B(g) : d∞(c(h), Γ) ≤ 1}, with d∞ evaluated as
+//! [`CoveringFrame::linf`]. The corner vertex of a corner point Γ + σu + τv (σ, τ = ±1) is the
+//! vertex of C(g)'s facets nearest to it in the total order (d∞, Euclidean distance², vertex id),
+//! d∞ as [`FacetMetric::linf_between`]. "Nearest" is the minimum of a total order, so it does not
+//! depend on the order in which candidates are offered nor on how often: a caller may offer a
+//! vertex once per incident facet, or skip vertices that provably cannot win.
+
+use super::FacetMetric;
+use glam::DVec3;
+
+/// d∞ to Γ with the reciprocal scales folded into the axes: max(|Γp·û|, |Γp·v̂|) with
+/// û = u/‖u‖², v̂ = v/‖v‖² (componentwise divisions). It agrees with [`FacetMetric::linf`] to a
+/// few ulps; the covering floods of both stages use this one expression. A degenerate axis gives
+/// NaN or infinite coordinates, so nothing but g itself is covered.
+#[derive(Clone, Copy, Debug)]
+pub struct CoveringFrame {
+    center: DVec3,
+    u_hat: DVec3,
+    v_hat: DVec3,
+}
+
+impl CoveringFrame {
+    /// The frame of metric `m`.
+    pub fn new(m: &FacetMetric) -> Self {
+        CoveringFrame {
+            center: m.center,
+            u_hat: m.u / m.u.length_squared(),
+            v_hat: m.v / m.v.length_squared(),
+        }
+    }
+
+    /// The metric coordinates (s, t) = (Γp·û, Γp·v̂) of p.
+    #[inline]
+    pub fn coords(&self, p: DVec3) -> (f64, f64) {
+        let d = p - self.center;
+        (d.dot(self.u_hat), d.dot(self.v_hat))
+    }
+
+    /// d∞(p, Γ) = max(|s|, |t|).
+    #[inline]
+    pub fn linf(&self, p: DVec3) -> f64 {
+        let (s, t) = self.coords(p);
+        s.abs().max(t.abs())
+    }
+
+    /// Whether p is covered: d∞(p, Γ) ≤ 1 (false for NaN).
+    #[inline]
+    pub fn covers(&self, p: DVec3) -> bool {
+        self.linf(p) <= 1.0
+    }
+}
+
+/// The corners (σ, τ) of [`FacetMetric::corners`], in order: −−, +−, ++, −+.
+const SIGNS: [(f64, f64); 4] = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)];
+
+/// The running search for a metric's four corner vertices among the vertices offered to it.
+///
+/// # Exact pre-filters
+/// With s, t a point's [`CoveringFrame::coords`], the exact d∞ to the corner point Γ + σu + τv is
+/// max(|s − σ − τ u·v/‖u‖²|, |t − τ − σ u·v/‖v‖²|) up to rounding. u ⟂ v to rounding, and every
+/// other rounding (of the corner point, the differences, the dots, the divisions and of s, t
+/// themselves) is below ~10 ulp of (|p|₁ + |Γ|₁ + |u|₁ + |v|₁)/‖v‖, so
+/// max(|s − σ|, |t − τ|) − tol(p), with the generous tol(p) = tol₀ + tol₁·|p|₁ below, is a lower
+/// bound of the computed d∞. A point whose bound exceeds a corner's best d∞ so far cannot win that
+/// corner (the order compares d∞ first), so skipping its exact evaluation changes nothing; a point
+/// that cannot win any corner need not be offered at all ([`CornerSearch::may_improve`] decides
+/// that for every point of a box of coordinates). NaN or infinite bounds never skip.
+#[derive(Clone, Debug)]
+pub struct CornerSearch {
+    frame: CoveringFrame,
+    u: DVec3,
+    v: DVec3,
+    uu: f64,
+    vv: f64,
+    targets: [DVec3; 4],
+    best: [(f64, f64, u32); 4],
+    tol0: f64,
+    tol1: f64,
+    /// 1/‖u‖ and 1/‖v‖ rounded up by a relative 10⁻⁹, for the coordinate ranges of a ball.
+    inv_lengths: (f64, f64),
+    /// Whether the pre-filters apply (finite, normal reciprocal scales).
+    filtered: bool,
+}
+
+impl CornerSearch {
+    /// A search for the corners of `m`, nothing offered yet.
+    pub fn new(m: &FacetMetric) -> Self {
+        let (uu, vv) = (m.u.length_squared(), m.v.length_squared());
+        let norm1 = |x: DVec3| x.abs().element_sum();
+        let inv_v = 1.0 / vv.sqrt();
+        // The u·v terms are ≲ 1e-16·max(1, ‖u‖/‖v‖), hence the aspect term.
+        let tol0 = 1e-12 * (norm1(m.center) + norm1(m.u) + norm1(m.v) + uu.sqrt()) * inv_v + 1e-9;
+        CornerSearch {
+            frame: CoveringFrame::new(m),
+            u: m.u,
+            v: m.v,
+            uu,
+            vv,
+            targets: m.corner_points(),
+            best: [(f64::INFINITY, f64::INFINITY, u32::MAX); 4],
+            tol0,
+            tol1: 1e-12 * inv_v,
+            inv_lengths: ((1.0 / uu).sqrt() * (1.0 + 1e-9), inv_v * (1.0 + 1e-9)),
+            filtered: (1.0 / uu).is_normal() && (1.0 / vv).is_normal(),
+        }
+    }
+
+    /// The frame whose coordinates the pre-filters read.
+    pub fn frame(&self) -> &CoveringFrame {
+        &self.frame
+    }
+
+    /// Whether some point within distance `radius` of a point with coordinates `(s, t)`, all of
+    /// them of |·|₁ at most `norm1`, could win a corner: false only when none can (each has
+    /// |s' − σ| ≥ |s − σ| − radius/‖u‖ and likewise for t, and the rounding of (s, t) is covered
+    /// by a second tolerance). Always true when the pre-filters do not apply.
+    #[inline]
+    pub fn may_improve(&self, (s, t): (f64, f64), radius: f64, norm1: f64) -> bool {
+        if !self.filtered {
+            return true;
+        }
+        let (rs, rt) = (radius * self.inv_lengths.0, radius * self.inv_lengths.1);
+        let tol = 2.0 * (self.tol0 + self.tol1 * norm1);
+        !SIGNS.iter().zip(&self.best).all(|(&(sigma, tau), b)| {
+            let lower = ((s - sigma).abs() - rs).max((t - tau).abs() - rt) - tol;
+            lower > b.0
+        })
+    }
+
+    /// Offers vertex `id` at `p` for every corner.
+    #[inline]
+    pub fn offer(&mut self, p: DVec3, id: u32) {
+        let (ps, pt) = self.frame.coords(p);
+        let tol = self.tol0 + self.tol1 * p.abs().element_sum();
+        for (k, t) in self.targets.iter().enumerate() {
+            let (sigma, tau) = SIGNS[k];
+            let lower = (ps - sigma).abs().max((pt - tau).abs()) - tol;
+            if lower > self.best[k].0 {
+                continue;
+            }
+            // d∞(t, p), as `FacetMetric::linf_between`.
+            let d = p - *t;
+            let linf = (d.dot(self.u).abs() / self.uu).max(d.dot(self.v).abs() / self.vv);
+            let cand = (linf, t.distance_squared(p), id);
+            if cand < self.best[k] {
+                self.best[k] = cand;
+            }
+        }
+    }
+
+    /// The corner vertices found, in [`FacetMetric::corners`] order (`u32::MAX` where nothing
+    /// was offered).
+    pub fn corners(&self) -> [u32; 4] {
+        self.best.map(|b| b.2)
+    }
+}
