@@ -692,9 +692,11 @@ fn net_floods<T: Send>(
 ) -> Vec<(u32, FacetFlood<T>)> {
     let n = input.geometry.len();
     let nv = input.positions.len();
+    // In rank order, so that consecutive floods of a worker overlap in memory (the facet ids of
+    // a scan are far from spatially coherent); the result is put back in facet order.
     let mut facets: Vec<(u32, Vec<u32>)> = kept.iter().copied().zip(covering).collect();
-    facets.sort_unstable_by_key(|&(g, _)| g);
-    facets
+    facets.sort_unstable_by_key(|&(g, _)| order.facets.rank(g));
+    let mut floods: Vec<(u32, FacetFlood<T>)> = facets
         .into_par_iter()
         .map_init(
             || (FloodScratch::new(n, nv), Vec::new()),
@@ -710,7 +712,9 @@ fn net_floods<T: Send>(
                 )
             },
         )
-        .collect()
+        .collect();
+    floods.sort_unstable_by_key(|&(g, _)| g);
+    floods
 }
 
 impl Candidates {
@@ -819,15 +823,23 @@ impl Candidates {
         let nv = input.positions.len();
         // Each facet's representative: the smallest facet of its covering set with a bit-identical
         // metric (its own id when none is smaller).
-        let per_facet: Vec<FacetFlood<T>> = (0..n as u32)
+        // Flooded in rank order (consecutive floods of a worker overlap in memory), then put
+        // back in facet order.
+        let by_rank: Vec<FacetFlood<T>> = (0..n as u32)
             .into_par_iter()
             .map_init(
                 || (FloodScratch::new(n, nv), Vec::new(), Vec::new()),
-                |(scratch, cov, verts), g| {
+                |(scratch, cov, verts), rank| {
+                    let g = order.facets.element(rank);
                     flood_facet(input, order, g, true, scratch, cov, verts, keep)
                 },
             )
             .collect();
+        let mut per_facet: Vec<Option<FacetFlood<T>>> = (0..n).map(|_| None).collect();
+        for (rank, flood) in by_rank.into_iter().enumerate() {
+            per_facet[order.facets.element(rank as u32) as usize] = Some(flood);
+        }
+        let per_facet = per_facet.into_iter().map(|f| f.expect("every facet flooded"));
         let mut list = Vec::new();
         let mut bounds = Vec::new();
         let mut reaches = Vec::new();
