@@ -4,8 +4,8 @@
 //! time of each stage at ε = 15° and the process's peak resident memory. Meshes default to `amo.off`
 //! and `rocker-arm.obj` in `RECTMESH_MESHES` (or `../shared/meshes`).
 //!
-//! The metric digest line hashes every bit of the computed metrics (including the corner vertices):
-//! exact speed-ups must leave it unchanged.
+//! The metric digest line hashes every bit of the computed metrics (including the corner vertices),
+//! the rectangle digest all but the corners: exact speed-ups must leave them unchanged.
 //!
 //! Environment: `NO_GREEDY=1` stops after the metric; `NET=τ` selects candidates by the metric
 //! ε-net with metric tolerance τ (normal tolerance ε/3), `ALL=1` one candidate per facet (the
@@ -14,7 +14,10 @@
 //! `BUDGET=N` stops the greedy after N applied operators (so the meshing stage can be timed on meshes
 //! whose decomposition does not converge quickly; the figures then describe an unconverged placement);
 //! `METRIC_CACHE=FILE` reads the metrics from FILE when it holds the mesh's (else computes and
-//! writes them there), so decomposition experiments skip the metric (its time is then not measured).
+//! writes them there), so decomposition experiments skip the metric (its time is then not measured);
+//! `CORNERS=computed` has the metric stage compute every facet's corner vertices (the pipeline
+//! defers them to the decomposition, decision 0020); `CONSTRUCT_ONLY=1` stops after the greedy's
+//! construction (candidates, sets, first keys) and prints its time.
 
 use rectmesh::components::FacetGeometry;
 use rectmesh::decomposition::{DecompositionInput, DecompositionParams, Greedy};
@@ -213,6 +216,13 @@ fn main() {
         };
         let mut greedy = Greedy::new(&dinput, dparams);
         let setup = t3.elapsed().as_secs_f64();
+        if std::env::var_os("CONSTRUCT_ONLY").is_some() {
+            println!(
+                "  construction {setup:.3} s: {} candidates",
+                greedy.candidates().len()
+            );
+            continue;
+        }
         let budget: Option<usize> = std::env::var("BUDGET").ok().and_then(|b| b.parse().ok());
         // On a pool thread, as the engine runs it (`pool.install`): parallel calls made from
         // outside the pool block on a latch and cost two context switches each.
