@@ -423,10 +423,9 @@ fn rectangles_match(k: &MatchFrame, h: &FacetMetric, tol: f64, cos_normal: f64) 
 }
 
 /// What [`Candidates::select_with`] keeps of each candidate: `keep(g, C(g), V₂(g), builder)`,
-/// C(g) and V₂(g) as ranks of the [`MeshOrder`] the candidates are built with, and the
-/// candidate's corner vertices.
-pub type KeepSets<'a, T> =
-    dyn Fn(u32, &[u32], &[u32], [u32; 4], &mut BlockBuilder) -> T + Sync + 'a;
+/// What a caller keeps of a candidate's construction: it gets the candidate, then C(g) and V₂(g)
+/// as ranks of the [`MeshOrder`] the candidates are built with.
+pub type KeepSets<'a, T> = dyn Fn(Candidate, &[u32], &[u32], &mut BlockBuilder) -> T + Sync + 'a;
 
 /// One candidate generator.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -590,7 +589,12 @@ fn flood_rest<T>(
         (flood.bounds, flood.reach) = v2_bounds(order, mine, verts);
         flood.size = cov.len() as u32;
         flood.corners = candidate_corners(order, mine, cov);
-        flood.kept = Some(keep(g, cov, verts, flood.corners, &mut scratch.blocks));
+        let candidate = Candidate {
+            facet: g,
+            covering_size: flood.size,
+            corners: flood.corners,
+        };
+        flood.kept = Some(keep(candidate, cov, verts, &mut scratch.blocks));
     }
     let (lo, hi) = scratch.extent.take().expect("tracked");
     flood.extent = outward_aabb(lo, hi);
@@ -720,7 +724,7 @@ fn net_floods<T: Send>(
 impl Candidates {
     /// Builds the candidates that `selection` asks for.
     pub fn select(input: &DecompositionInput<'_>, selection: CandidateSelection) -> Self {
-        Candidates::select_with(input, &MeshOrder::of(input), selection, &|_, _, _, _, _| ()).0
+        Candidates::select_with(input, &MeshOrder::of(input), selection, &|_, _, _, _| ()).0
     }
 
     /// [`Candidates::select`], also returning `keep(g, C(g), V₂(g), builder)` for each candidate
@@ -810,7 +814,7 @@ impl Candidates {
 
     /// Builds the candidates of every facet (in parallel on the current rayon pool).
     pub fn new(input: &DecompositionInput<'_>) -> Self {
-        Candidates::all(input, &MeshOrder::of(input), &|_, _, _, _, _| ()).0
+        Candidates::all(input, &MeshOrder::of(input), &|_, _, _, _| ()).0
     }
 
     /// [`Candidates::new`] with the `keep` of [`Candidates::select_with`].
@@ -839,7 +843,9 @@ impl Candidates {
         for (rank, flood) in by_rank.into_iter().enumerate() {
             per_facet[order.facets.element(rank as u32) as usize] = Some(flood);
         }
-        let per_facet = per_facet.into_iter().map(|f| f.expect("every facet flooded"));
+        let per_facet = per_facet
+            .into_iter()
+            .map(|f| f.expect("every facet flooded"));
         let mut list = Vec::new();
         let mut bounds = Vec::new();
         let mut reaches = Vec::new();

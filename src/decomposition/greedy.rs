@@ -851,12 +851,7 @@ impl Greedy {
             order,
             self.params.candidates,
             &reflood,
-            &|g, facets, vertices, corners, builder| {
-                let candidate = Candidate {
-                    facet: g,
-                    covering_size: facets.len() as u32,
-                    corners,
-                };
+            &|candidate, facets, vertices, builder| {
                 CandidateSets::from_lists(
                     input,
                     order,
@@ -1057,12 +1052,7 @@ impl Greedy {
             input,
             &order,
             params.candidates,
-            &|g, facets, vertices, corners, builder| {
-                let candidate = Candidate {
-                    facet: g,
-                    covering_size: facets.len() as u32,
-                    corners,
-                };
+            &|candidate, facets, vertices, builder| {
                 CandidateSets::from_lists(
                     input,
                     &order,
