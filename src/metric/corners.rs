@@ -15,21 +15,48 @@ use glam::DVec3;
 /// û = u/‖u‖², v̂ = v/‖v‖² (componentwise divisions). It agrees with [`FacetMetric::linf`] to a
 /// few ulps; the covering floods of both stages use this one expression. A degenerate axis gives
 /// NaN or infinite coordinates, so nothing but g itself is covered.
+///
+/// # Rounding
+/// The computed coordinates of a point p are within tol(p) = tol₀ + tol₁·|p|₁ of the exact
+/// Γp·u/‖u‖², Γp·v/‖v‖², with tol₀ = 10⁻¹²·(|Γ|₁ + |u|₁ + |v|₁ + ‖u‖)/‖v‖ + 10⁻⁹ and
+/// tol₁ = 10⁻¹²/‖v‖: every rounding (of Γp, of û and v̂, of the dots, of the corner points of
+/// [`CornerSearch`]) is below ~10 ulp of (|p|₁ + |Γ|₁ + |u|₁ + |v|₁)/‖v‖, far inside that. The
+/// corner search's pre-filters rest on it; they apply only when 1/‖u‖² and 1/‖v‖² are normal.
 #[derive(Clone, Copy, Debug)]
 pub struct CoveringFrame {
     center: DVec3,
     u_hat: DVec3,
     v_hat: DVec3,
+    tol0: f64,
+    tol1: f64,
+    /// 1/‖u‖ and 1/‖v‖ rounded up by a relative 10⁻⁹, for the coordinate ranges of a ball.
+    inv_lengths: (f64, f64),
+    /// Whether the pre-filters apply (normal reciprocal scales).
+    filtered: bool,
 }
 
 impl CoveringFrame {
     /// The frame of metric `m`.
     pub fn new(m: &FacetMetric) -> Self {
+        let (uu, vv) = (m.u.length_squared(), m.v.length_squared());
+        let norm1 = |x: DVec3| x.abs().element_sum();
+        let inv_v = 1.0 / vv.sqrt();
         CoveringFrame {
             center: m.center,
-            u_hat: m.u / m.u.length_squared(),
-            v_hat: m.v / m.v.length_squared(),
+            u_hat: m.u / uu,
+            v_hat: m.v / vv,
+            // The u·v terms of the corner distances are ≲ 1e-16·max(1, ‖u‖/‖v‖), hence ‖u‖.
+            tol0: 1e-12 * (norm1(m.center) + norm1(m.u) + norm1(m.v) + uu.sqrt()) * inv_v + 1e-9,
+            tol1: 1e-12 * inv_v,
+            inv_lengths: ((1.0 / uu).sqrt() * (1.0 + 1e-9), inv_v * (1.0 + 1e-9)),
+            filtered: (1.0 / uu).is_normal() && (1.0 / vv).is_normal(),
         }
+    }
+
+    /// tol(p) for a point of |p|₁ at most `norm1` (see the type's docs).
+    #[inline]
+    fn tolerance(&self, norm1: f64) -> f64 {
+        self.tol0 + self.tol1 * norm1
     }
 
     /// The metric coordinates (s, t) = (Γp·û, Γp·v̂) of p.
@@ -60,14 +87,12 @@ const SIGNS: [(f64, f64); 4] = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.
 ///
 /// # Exact pre-filters
 /// With s, t a point's [`CoveringFrame::coords`], the exact d∞ to the corner point Γ + σu + τv is
-/// max(|s − σ − τ u·v/‖u‖²|, |t − τ − σ u·v/‖v‖²|) up to rounding. u ⟂ v to rounding, and every
-/// other rounding (of the corner point, the differences, the dots, the divisions and of s, t
-/// themselves) is below ~10 ulp of (|p|₁ + |Γ|₁ + |u|₁ + |v|₁)/‖v‖, so
-/// max(|s − σ|, |t − τ|) − tol(p), with the generous tol(p) = tol₀ + tol₁·|p|₁ below, is a lower
-/// bound of the computed d∞. A point whose bound exceeds a corner's best d∞ so far cannot win that
-/// corner (the order compares d∞ first), so skipping its exact evaluation changes nothing; a point
-/// that cannot win any corner need not be offered at all ([`CornerSearch::may_improve`] decides
-/// that for every point of a box of coordinates). NaN or infinite bounds never skip.
+/// max(|s − σ − τ u·v/‖u‖²|, |t − τ − σ u·v/‖v‖²|) up to rounding. u ⟂ v to rounding, so with
+/// the frame's tol(p), max(|s − σ|, |t − τ|) − tol(p) is a lower bound of the computed d∞. A point
+/// whose bound exceeds a corner's best d∞ so far cannot win that corner (the order compares d∞
+/// first), so skipping its exact evaluation changes nothing; a point that cannot win any corner
+/// need not be offered at all ([`CornerSearch::may_improve`] decides that for every point of a
+/// ball). NaN or infinite bounds never skip.
 #[derive(Clone, Debug)]
 pub struct CornerSearch {
     frame: CoveringFrame,
@@ -77,34 +102,19 @@ pub struct CornerSearch {
     vv: f64,
     targets: [DVec3; 4],
     best: [(f64, f64, u32); 4],
-    tol0: f64,
-    tol1: f64,
-    /// 1/‖u‖ and 1/‖v‖ rounded up by a relative 10⁻⁹, for the coordinate ranges of a ball.
-    inv_lengths: (f64, f64),
-    /// Whether the pre-filters apply (finite, normal reciprocal scales).
-    filtered: bool,
 }
 
 impl CornerSearch {
     /// A search for the corners of `m`, nothing offered yet.
     pub fn new(m: &FacetMetric) -> Self {
-        let (uu, vv) = (m.u.length_squared(), m.v.length_squared());
-        let norm1 = |x: DVec3| x.abs().element_sum();
-        let inv_v = 1.0 / vv.sqrt();
-        // The u·v terms are ≲ 1e-16·max(1, ‖u‖/‖v‖), hence the aspect term.
-        let tol0 = 1e-12 * (norm1(m.center) + norm1(m.u) + norm1(m.v) + uu.sqrt()) * inv_v + 1e-9;
         CornerSearch {
             frame: CoveringFrame::new(m),
             u: m.u,
             v: m.v,
-            uu,
-            vv,
+            uu: m.u.length_squared(),
+            vv: m.v.length_squared(),
             targets: m.corner_points(),
             best: [(f64::INFINITY, f64::INFINITY, u32::MAX); 4],
-            tol0,
-            tol1: 1e-12 * inv_v,
-            inv_lengths: ((1.0 / uu).sqrt() * (1.0 + 1e-9), inv_v * (1.0 + 1e-9)),
-            filtered: (1.0 / uu).is_normal() && (1.0 / vv).is_normal(),
         }
     }
 
@@ -119,11 +129,12 @@ impl CornerSearch {
     /// by a second tolerance). Always true when the pre-filters do not apply.
     #[inline]
     pub fn may_improve(&self, (s, t): (f64, f64), radius: f64, norm1: f64) -> bool {
-        if !self.filtered {
+        let frame = &self.frame;
+        if !frame.filtered {
             return true;
         }
-        let (rs, rt) = (radius * self.inv_lengths.0, radius * self.inv_lengths.1);
-        let tol = 2.0 * (self.tol0 + self.tol1 * norm1);
+        let (rs, rt) = (radius * frame.inv_lengths.0, radius * frame.inv_lengths.1);
+        let tol = 2.0 * frame.tolerance(norm1);
         !SIGNS.iter().zip(&self.best).all(|(&(sigma, tau), b)| {
             let lower = ((s - sigma).abs() - rs).max((t - tau).abs() - rt) - tol;
             lower > b.0
@@ -134,7 +145,7 @@ impl CornerSearch {
     #[inline]
     pub fn offer(&mut self, p: DVec3, id: u32) {
         let (ps, pt) = self.frame.coords(p);
-        let tol = self.tol0 + self.tol1 * p.abs().element_sum();
+        let tol = self.frame.tolerance(p.abs().element_sum());
         for (k, t) in self.targets.iter().enumerate() {
             let (sigma, tau) = SIGNS[k];
             let lower = (ps - sigma).abs().max((pt - tau).abs()) - tol;
