@@ -168,3 +168,113 @@ impl CornerSearch {
         self.best.map(|b| b.2)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::Rng;
+
+    /// A metric with a tilted, anisotropic rectangle far from the origin.
+    fn metric() -> FacetMetric {
+        let normal = DVec3::new(0.2, -0.3, 1.0).normalize();
+        let u = DVec3::new(1.0, 0.4, 0.0).cross(normal).normalize() * 3.0;
+        let v = normal.cross(u).normalize() * 0.5;
+        FacetMetric {
+            center: DVec3::new(1e3, -2e3, 5e2),
+            u,
+            v,
+            normal,
+            corners: crate::metric::NO_CORNERS,
+        }
+    }
+
+    /// The corners by brute force: for each corner point, the minimum of (d∞, distance², id).
+    fn brute_force(m: &FacetMetric, points: &[(DVec3, u32)]) -> [u32; 4] {
+        m.corner_points().map(|t| {
+            points
+                .iter()
+                .map(|&(p, id)| (m.linf_between(t, p), t.distance_squared(p), id))
+                .min_by(|a, b| a.partial_cmp(b).expect("finite"))
+                .map_or(u32::MAX, |b| b.2)
+        })
+    }
+
+    #[test]
+    fn the_search_finds_the_brute_force_corners_in_any_order_and_multiplicity() {
+        let m = metric();
+        let mut rng = Rng::new(7);
+        for round in 0..20 {
+            // Points around the rectangle, some of them repeated (a vertex shared by facets),
+            // some exactly at a corner point, with ids that do not follow the positions.
+            let mut points: Vec<(DVec3, u32)> = (0..200)
+                .map(|i| {
+                    let (s, t) = (rng.range_f64(-2.5, 2.5), rng.range_f64(-2.5, 2.5));
+                    let lift = rng.range_f64(-0.1, 0.1);
+                    (
+                        m.center + m.u * s + m.v * t + m.normal * lift,
+                        7919 * i % 1000,
+                    )
+                })
+                .collect();
+            points.push((m.corner_points()[round % 4], 5000 + round as u32));
+            let expected = brute_force(&m, &points);
+            let mut order: Vec<usize> = (0..points.len()).collect();
+            for k in (1..order.len()).rev() {
+                order.swap(k, rng.below(k as u64 + 1) as usize);
+            }
+            let mut search = CornerSearch::new(&m);
+            for &k in order.iter().chain(order.iter().step_by(3)) {
+                search.offer(points[k].0, points[k].1);
+            }
+            assert_eq!(search.corners(), expected, "round {round}");
+        }
+    }
+
+    #[test]
+    fn a_ball_that_may_not_improve_holds_no_winner() {
+        let m = metric();
+        let frame = CoveringFrame::new(&m);
+        let mut rng = Rng::new(11);
+        let mut search = CornerSearch::new(&m);
+        for i in 0..300 {
+            let (s, t) = (rng.range_f64(-2.0, 2.0), rng.range_f64(-2.0, 2.0));
+            search.offer(m.center + m.u * s + m.v * t, i);
+        }
+        let before = search.corners();
+        let mut skipped = 0;
+        for i in 0..2000 {
+            let (s, t) = (rng.range_f64(-2.0, 2.0), rng.range_f64(-2.0, 2.0));
+            let centre = m.center + m.u * s + m.v * t;
+            let radius = rng.range_f64(0.0, 0.3);
+            let norm1 = centre.abs().element_sum() + 2.0 * radius;
+            if search.may_improve(frame.coords(centre), radius, norm1) {
+                continue;
+            }
+            skipped += 1;
+            // No point of the ball would change the corners: offer some to a copy.
+            let mut copy = search.clone();
+            for k in 0..8 {
+                let dir = DVec3::new(rng.range_f64(-1.0, 1.0), rng.range_f64(-1.0, 1.0), 0.3);
+                copy.offer(centre + dir.normalize() * radius, 10_000 + 8 * i + k);
+            }
+            assert_eq!(copy.corners(), before, "ball {i}");
+        }
+        assert!(
+            skipped > 1000,
+            "the pre-filter skips most balls ({skipped})"
+        );
+    }
+
+    #[test]
+    fn covering_frame_agrees_with_the_metric_distance() {
+        let m = metric();
+        let frame = CoveringFrame::new(&m);
+        let mut rng = Rng::new(3);
+        for _ in 0..1000 {
+            let (s, t) = (rng.range_f64(-3.0, 3.0), rng.range_f64(-3.0, 3.0));
+            let p = m.center + m.u * s + m.v * t + m.normal * rng.range_f64(-1.0, 1.0);
+            let (a, b) = (frame.linf(p), m.linf(p));
+            assert!((a - b).abs() <= 1e-12 * b.max(1.0), "{a} vs {b}");
+        }
+    }
+}
