@@ -458,6 +458,8 @@ pub struct Candidates {
     pub extent: Vec<Aabb>,
     /// The prism of each candidate in the form [`Candidates::prism_meets`] tests it.
     prisms: Vec<Prism>,
+    /// `bounds` in the form the prism test reads.
+    centred_bounds: Vec<CentredBox>,
     bvh: Bvh2,
 }
 
@@ -466,6 +468,25 @@ impl std::fmt::Debug for Candidates {
         f.debug_struct("Candidates")
             .field("count", &self.list.len())
             .finish_non_exhaustive()
+    }
+}
+
+/// An f32 box as centre and half extents in f64, as the prism test reads it (computed once per
+/// box: the same bits as converting it at every test).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct CentredBox {
+    center: DVec3,
+    half: DVec3,
+}
+
+impl CentredBox {
+    pub(crate) fn of(b: &Aabb) -> Self {
+        let lo = DVec3::new(b.min.x as f64, b.min.y as f64, b.min.z as f64);
+        let hi = DVec3::new(b.max.x as f64, b.max.y as f64, b.max.z as f64);
+        CentredBox {
+            center: 0.5 * (lo + hi),
+            half: 0.5 * (hi - lo),
+        }
     }
 }
 
@@ -775,6 +796,7 @@ impl Candidates {
             reach: Vec::new(),
             extent: vec![Aabb::empty(); n],
             prisms: Vec::new(),
+            centred_bounds: Vec::new(),
             bvh: Bvh2::default(),
         };
         let reps: Vec<u32> = represented.iter().map(|&k| kept[k as usize]).collect();
@@ -801,6 +823,7 @@ impl Candidates {
             .zip(&reach)
             .map(|(c, &r)| Prism::new(&input.metrics[c.facet as usize], r))
             .collect();
+        let centred_bounds = bounds.iter().map(CentredBox::of).collect();
         Candidates {
             list,
             of_facet,
@@ -808,6 +831,7 @@ impl Candidates {
             reach,
             extent,
             prisms,
+            centred_bounds,
             bvh,
         }
     }
@@ -1049,10 +1073,18 @@ impl Candidates {
     /// Whether the box `b` can meet the prism of candidate `c` that holds its V₂ (separating axes
     /// u and v of its metric): a necessary condition for V₂(c) to meet anything inside `b`.
     pub fn prism_meets(&self, c: u32, b: &Aabb) -> bool {
+        self.prism_meets_box(c, &CentredBox::of(b))
+    }
+
+    /// [`Candidates::prism_meets`] with V₂ bounds of candidate `o` as the box.
+    pub(crate) fn prism_meets_bounds_of(&self, c: u32, o: u32) -> bool {
+        self.prism_meets_box(c, &self.centred_bounds[o as usize])
+    }
+
+    /// [`Candidates::prism_meets`] for a box in centre–half-extent form.
+    pub(crate) fn prism_meets_box(&self, c: u32, b: &CentredBox) -> bool {
         let prism = &self.prisms[c as usize];
-        let lo = DVec3::new(b.min.x as f64, b.min.y as f64, b.min.z as f64);
-        let hi = DVec3::new(b.max.x as f64, b.max.y as f64, b.max.z as f64);
-        let (center, half) = (0.5 * (lo + hi), 0.5 * (hi - lo));
+        let (center, half) = (b.center, b.half);
         (0..2).all(|k| {
             let dir = prism.directions[k];
             let offset = (center - prism.center).dot(dir).abs();

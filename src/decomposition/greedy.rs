@@ -2077,10 +2077,8 @@ impl Greedy {
             self.candidates.overlapping(&bounds, &mut hits);
             dirty.extend(hits.iter().copied().filter(|&o| {
                 o == c
-                    || (self.candidates.prism_meets(o, &bounds)
-                        && self
-                            .candidates
-                            .prism_meets(c, &self.candidates.bounds[o as usize]))
+                    || (self.candidates.prism_meets_bounds_of(o, c)
+                        && self.candidates.prism_meets_bounds_of(c, o))
             }));
         }
         dirty.sort_unstable();
