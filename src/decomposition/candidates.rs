@@ -422,9 +422,9 @@ fn rectangles_match(k: &MatchFrame, h: &FacetMetric, tol: f64, cos_normal: f64) 
     }
 }
 
-/// What [`Candidates::select_with`] keeps of each candidate: `keep(g, C(g), V₂(g), builder)`,
-/// What a caller keeps of a candidate's construction: it gets the candidate, then C(g) and V₂(g)
-/// as ranks of the [`MeshOrder`] the candidates are built with.
+/// What [`Candidates::select_with`] keeps of each candidate:
+/// `keep(candidate, C(g), V₂(g), builder)`, C(g) and V₂(g) as ranks of the [`MeshOrder`] the
+/// candidates are built with.
 pub type KeepSets<'a, T> = dyn Fn(Candidate, &[u32], &[u32], &mut BlockBuilder) -> T + Sync + 'a;
 
 /// One candidate generator.
@@ -748,9 +748,9 @@ impl Candidates {
         Candidates::select_with(input, &MeshOrder::of(input), selection, &|_, _, _, _| ()).0
     }
 
-    /// [`Candidates::select`], also returning `keep(g, C(g), V₂(g), builder)` for each candidate
-    /// (in candidate order) from the lists its construction floods anyway, so that callers that
-    /// store the sets do not flood them again.
+    /// [`Candidates::select`], also returning `keep(candidate, C(g), V₂(g), builder)` for each
+    /// candidate (in candidate order) from the lists its construction floods anyway, so that
+    /// callers that store the sets do not flood them again.
     pub fn select_with<T: Send>(
         input: &DecompositionInput<'_>,
         order: &MeshOrder,

@@ -132,7 +132,7 @@ pub const NO_CORNERS: [u32; 4] = [u32::MAX; 4];
 /// Decides `q ≤ bound` for a quotient q = x / y from `m`, x times the rounded reciprocal of y:
 /// for a normal reciprocal m is within a relative 3·2⁻⁵³ of q, so outside a band of 10⁻¹² around
 /// `bound` the answer is m's (`Some`); inside it (`None`) the caller computes the quotient. NaN
-/// gives `None`. Used where the floods compare d∞ against a bound without dividing.
+/// gives `None`. Used where the ε-net compares d∞ against a tolerance without dividing.
 #[inline]
 pub(crate) fn reciprocal_decides(m: f64, bound: f64) -> Option<bool> {
     if m < bound * (1.0 - 1e-12) {
