@@ -92,7 +92,8 @@ const SIGNS: [(f64, f64); 4] = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.
 /// whose bound exceeds a corner's best d∞ so far cannot win that corner (the order compares d∞
 /// first), so skipping its exact evaluation changes nothing; a point that cannot win any corner
 /// need not be offered at all ([`CornerSearch::may_improve`] decides that for every point of a
-/// ball). NaN or infinite bounds never skip.
+/// ball). NaN or infinite bounds never skip, and nothing is skipped where the frame's
+/// pre-filters do not apply (a degenerate rectangle).
 #[derive(Clone, Debug)]
 pub struct CornerSearch {
     frame: CoveringFrame,
@@ -146,10 +147,11 @@ impl CornerSearch {
     pub fn offer(&mut self, p: DVec3, id: u32) {
         let (ps, pt) = self.frame.coords(p);
         let tol = self.frame.tolerance(p.abs().element_sum());
+        let filtered = self.frame.filtered;
         for (k, t) in self.targets.iter().enumerate() {
             let (sigma, tau) = SIGNS[k];
             let lower = (ps - sigma).abs().max((pt - tau).abs()) - tol;
-            if lower > self.best[k].0 {
+            if filtered && lower > self.best[k].0 {
                 continue;
             }
             // d∞(t, p), as `FacetMetric::linf_between`.
