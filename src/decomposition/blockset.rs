@@ -196,11 +196,7 @@ impl MeshOrder {
             .iter()
             .zip(&self.centroids)
             .map(|(t, &c)| {
-                let r = t
-                    .iter()
-                    .map(|&v| positions[v as usize].distance(c))
-                    .fold(0.0, f64::max)
-                    * (1.0 + 1e-9);
+                let r = crate::metric::corners::facet_radius(c, t.map(|v| positions[v as usize]));
                 [r, c.abs().element_sum() + 2.0 * r]
             })
             .collect();

@@ -544,16 +544,16 @@ pub(crate) fn outward_aabb(lo: DVec3, hi: DVec3) -> Aabb {
 
 /// What the construction flood of one facet g finds: its representative (the smallest facet of
 /// C(g) with a bit-identical metric, g itself when none is smaller), its flood extent and, when g
-/// represents itself, |C(g)|, the bounds and reach of V₂(g) and what `keep` keeps of its sets.
+/// represents itself, the candidate it induces ([`Kept`]).
 struct FacetFlood<T> {
     rep: u32,
     extent: Aabb,
-    size: u32,
-    bounds: Aabb,
-    reach: f64,
-    corners: [u32; 4],
-    kept: Option<T>,
+    kept: Option<Kept<T>>,
 }
+
+/// A candidate as its construction flood found it: the candidate (with |C| and its corners), the
+/// bounds and reach of V₂ and what `keep` kept of its sets.
+type Kept<T> = (Candidate, Aabb, f64, T);
 
 /// The construction flood of facet `g` ([`FacetFlood`]); with `merge` false (an ε-net's kept
 /// candidate) g represents itself.
@@ -596,30 +596,23 @@ fn flood_rest<T>(
     } else {
         g
     };
-    let mut flood = FacetFlood {
-        rep,
-        extent: Aabb::empty(),
-        size: 0,
-        bounds: Aabb::empty(),
-        reach: 0.0,
-        corners: mine.corners,
-        kept: None,
-    };
-    if rep == g {
+    let kept = (rep == g).then(|| {
         vertex_cover_ranks(input, order, g, cov, scratch, verts);
-        (flood.bounds, flood.reach) = v2_bounds(order, mine, verts);
-        flood.size = cov.len() as u32;
-        flood.corners = candidate_corners(order, mine, cov);
+        let (bounds, reach) = v2_bounds(order, mine, verts);
         let candidate = Candidate {
             facet: g,
-            covering_size: flood.size,
-            corners: flood.corners,
+            covering_size: cov.len() as u32,
+            corners: candidate_corners(order, mine, cov),
         };
-        flood.kept = Some(keep(candidate, cov, verts, &mut scratch.blocks));
-    }
+        let sets = keep(candidate, cov, verts, &mut scratch.blocks);
+        (candidate, bounds, reach, sets)
+    });
     let (lo, hi) = scratch.extent.take().expect("tracked");
-    flood.extent = outward_aabb(lo, hi);
-    flood
+    FacetFlood {
+        rep,
+        extent: outward_aabb(lo, hi),
+        kept,
+    }
 }
 
 /// The ε-net rule over `facets` (taken in decreasing rectangle area, then increasing
@@ -880,16 +873,12 @@ impl Candidates {
         for (g, flood) in per_facet.into_iter().enumerate() {
             reps.push(flood.rep);
             extent.push(flood.extent);
-            if let Some(t) = flood.kept {
+            if let Some((candidate, aabb, reach, t)) = flood.kept {
                 kept.push(t);
                 index_of_facet[g] = list.len() as u32;
-                list.push(Candidate {
-                    facet: g as u32,
-                    covering_size: flood.size,
-                    corners: flood.corners,
-                });
-                bounds.push(flood.bounds);
-                reaches.push(flood.reach);
+                list.push(candidate);
+                bounds.push(aabb);
+                reaches.push(reach);
             }
         }
         // A representative's own representative is itself, so one hop resolves every facet.
@@ -986,17 +975,10 @@ impl Candidates {
         }
         let mut extent = self.extent.clone();
         let mut flood_extent = HashMap::with_capacity(floods.len());
-        let mut fresh: Vec<(Candidate, Aabb, f64, T)> = Vec::new();
+        let mut fresh: Vec<Kept<T>> = Vec::new();
         for (g, flood) in floods {
             flood_extent.insert(g, flood.extent);
-            if let Some(t) = flood.kept {
-                let candidate = Candidate {
-                    facet: g,
-                    covering_size: flood.size,
-                    corners: flood.corners,
-                };
-                fresh.push((candidate, flood.bounds, flood.reach, t));
-            }
+            fresh.extend(flood.kept);
         }
         for (i, &g) in reflood.iter().enumerate() {
             // All-facet floods give every re-flooded facet its own extent; a net's represented

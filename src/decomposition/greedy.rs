@@ -1316,6 +1316,13 @@ impl Greedy {
             - state.energy
     }
 
+    /// Whether the state of the vertex of rank `rank` may differ from when a kept vertex change
+    /// was computed at the block stamp `old` (`u64::MAX`: never computed).
+    #[inline]
+    fn changed_since(&self, rank: u32, old: u64) -> bool {
+        old == u64::MAX || self.vertex_stamp[rank as usize] > old
+    }
+
     /// Whether no operator can change E_f(w) unless its added generator has a corner zone at w:
     /// no covering generator has one, and the isolation rule does not count plain coverage. w is
     /// given by its rank.
@@ -1390,7 +1397,7 @@ impl Greedy {
                 for (c, bit) in changes.iter_mut().zip(Bits(mask)) {
                     let rank = b << 6 | bit;
                     scratch.second_vertices.insert(rank);
-                    if old != stamp && (old == u64::MAX || self.vertex_stamp[rank as usize] > old) {
+                    if old != stamp && self.changed_since(rank, old) {
                         *c = self.added_view_change(a, rank, removed);
                     }
                     conformity += *c;
@@ -1504,7 +1511,7 @@ impl Greedy {
                 let mut sum = 0.0;
                 for (c, bit) in changes.iter_mut().zip(Bits(mask)) {
                     let rank = b << 6 | bit;
-                    if old == u64::MAX || self.vertex_stamp[rank as usize] > old {
+                    if self.changed_since(rank, old) {
                         *c = if self.zone_free(rank) {
                             0.0
                         } else {
@@ -1542,7 +1549,7 @@ impl Greedy {
         let mut sum = 0.0;
         for (c, bit) in changes.iter_mut().zip(Bits(mask)) {
             let rank = b << 6 | bit;
-            if old == u64::MAX || self.vertex_stamp[rank as usize] > old {
+            if self.changed_since(rank, old) {
                 *c = self.added_view_change(a, rank, None);
             }
             sum += *c;

@@ -268,7 +268,10 @@ pub fn compute_metrics(
             .filter(|&g| g != *rep && owner[g as usize] == *rep)
             .collect();
         let mut scratch = scratches.take();
-        scratch.mark_region(&region.members);
+        // The covering floods of the corner search read the marked region.
+        if params.corner_vertices == CornerVertices::Computed {
+            scratch.mark_region(&region.members);
+        }
         let mut shared = SharedSegments::new(region, input);
         shared.simplified();
         let rects: Vec<(OrientedRect, bool)> = members

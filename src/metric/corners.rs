@@ -80,6 +80,13 @@ impl CoveringFrame {
     }
 }
 
+/// The radius of a facet for the corner search's ball pre-filter
+/// ([`CornerSearch::may_improve`]): the largest distance from its centroid `c` to its vertices
+/// `corners`, rounded up by a relative 10⁻⁹, so that every vertex lies within it of `c`.
+pub fn facet_radius(c: DVec3, corners: [DVec3; 3]) -> f64 {
+    corners.iter().map(|p| p.distance(c)).fold(0.0, f64::max) * (1.0 + 1e-9)
+}
+
 /// The corners (σ, τ) of [`FacetMetric::corners`], in order: −−, +−, ++, −+.
 const SIGNS: [(f64, f64); 4] = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)];
 

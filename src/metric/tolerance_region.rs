@@ -116,12 +116,10 @@ impl Hot {
         let radii: Vec<f64> = perm
             .iter()
             .map(|&f| {
-                let c = geometry[f as usize].centroid;
-                let r = triangles[f as usize]
-                    .iter()
-                    .map(|&v| positions[v as usize].distance(c))
-                    .fold(0.0, f64::max);
-                r * (1.0 + 1e-9)
+                super::corners::facet_radius(
+                    geometry[f as usize].centroid,
+                    triangles[f as usize].map(|v| positions[v as usize]),
+                )
             })
             .collect();
         let norm1 = |p: DVec3| p.abs().element_sum();
