@@ -74,8 +74,10 @@ pub fn simplify_loop(points: &[DVec2], q: DVec2, tolerance: f64) -> Vec<DVec2> {
 
     // Kept vertices as indices into `loop_points`; index n stands for vertex 0 closing the loop.
     let mut kept: Vec<usize> = (0..n).collect();
+    let mut next = Vec::with_capacity(n);
     loop {
-        let mut next = vec![0];
+        next.clear();
+        next.push(0);
         let mut i = 0;
         while i < kept.len() {
             let mut j = i + 1;
@@ -90,7 +92,7 @@ pub fn simplify_loop(points: &[DVec2], q: DVec2, tolerance: f64) -> Vec<DVec2> {
         if next.len() < 3 || next.len() == kept.len() {
             break;
         }
-        kept = next;
+        std::mem::swap(&mut kept, &mut next);
     }
     kept.into_iter().map(|i| loop_points[i]).collect()
 }
@@ -100,19 +102,30 @@ fn index_at(kept: &[usize], j: usize, n: usize) -> usize {
     kept.get(j).copied().unwrap_or(n)
 }
 
-/// Flags vertices whose position occurs more than once in the loop.
+/// Flags vertices whose position occurs more than once in the loop (coordinates compared with
+/// `==`, so `−0.0` and `0.0` are one position): one pass over an open-addressing table keyed by the
+/// coordinates' bits, with `−0.0` hashed as `0.0`.
 fn pinch_vertices(points: &[DVec2]) -> Vec<bool> {
-    let mut order: Vec<usize> = (0..points.len()).collect();
-    let key = |i: usize| (points[i].x, points[i].y);
-    order.sort_unstable_by(|&i, &j| {
-        let (a, b) = (key(i), key(j));
-        a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1))
-    });
     let mut pinch = vec![false; points.len()];
-    for w in order.windows(2) {
-        if points[w[0]] == points[w[1]] {
-            pinch[w[0]] = true;
-            pinch[w[1]] = true;
+    let size = (2 * points.len()).next_power_of_two();
+    let mask = size - 1;
+    let mut table = vec![u32::MAX; size];
+    for (i, &p) in points.iter().enumerate() {
+        let [x, y] = [p.x, p.y].map(|c| (c + 0.0).to_bits());
+        let hash = (x ^ y.rotate_left(32)).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+        let mut slot = (hash >> 32) as usize & mask;
+        loop {
+            let j = table[slot];
+            if j == u32::MAX {
+                table[slot] = i as u32;
+                break;
+            }
+            if points[j as usize] == p {
+                pinch[i] = true;
+                pinch[j as usize] = true;
+                break;
+            }
+            slot = (slot + 1) & mask;
         }
     }
     pinch
@@ -168,5 +181,32 @@ impl Chords<'_> {
             && wq >= -self.eps
             && wq <= w_max + self.eps;
         !q_in_pocket
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::Rng;
+
+    /// The table finds exactly the positions that occur more than once, as a quadratic scan with
+    /// `==` does (so `−0.0` and `0.0` coincide and NaN never does).
+    #[test]
+    fn pinch_vertices_are_the_repeated_positions() {
+        let mut rng = Rng::new(7);
+        let values = [0.0, -0.0, 1.0, -1.0, 0.5, 1e-300, f64::NAN];
+        for _ in 0..200 {
+            let n = 1 + rng.below(40) as usize;
+            let points: Vec<DVec2> = (0..n)
+                .map(|_| {
+                    let pick = |rng: &mut Rng| values[rng.below(values.len() as u64) as usize];
+                    DVec2::new(pick(&mut rng), pick(&mut rng))
+                })
+                .collect();
+            let brute: Vec<bool> = (0..n)
+                .map(|i| (0..n).any(|j| j != i && points[j] == points[i]))
+                .collect();
+            assert_eq!(pinch_vertices(&points), brute, "{points:?}");
+        }
     }
 }
