@@ -198,7 +198,71 @@ pub(crate) struct Scratch {
     core_stamp: Vec<u32>,
     core_epoch: u32,
     core_on: bool,
+    /// Per-vertex lists of outgoing boundary edges, for chaining the loops.
+    chains: Chains,
 }
+
+/// Outgoing boundary edges per vertex as singly linked lists in key order: `head[v]` (valid where
+/// `stamp[v] == epoch`) is the first edge leaving vertex rank v, `next[e]` the one after edge e.
+#[derive(Debug)]
+struct Chains {
+    head: Vec<u32>,
+    stamp: Vec<u32>,
+    epoch: u32,
+    next: Vec<u32>,
+    used: Vec<bool>,
+}
+
+impl Chains {
+    fn new(vertices: usize) -> Self {
+        Chains {
+            head: vec![0; vertices],
+            stamp: vec![0; vertices],
+            epoch: 0,
+            next: Vec::new(),
+            used: Vec::new(),
+        }
+    }
+
+    /// Files `edges` (sorted by key) into the lists, each list in key order.
+    fn build(&mut self, edges: &[(u32, u32, u32)]) {
+        self.epoch = self.epoch.wrapping_add(1);
+        if self.epoch == 0 {
+            self.stamp.fill(0);
+            self.epoch = 1;
+        }
+        self.next.clear();
+        self.next.resize(edges.len(), NO_EDGE);
+        self.used.clear();
+        self.used.resize(edges.len(), false);
+        for (i, &(_, from, _)) in edges.iter().enumerate().rev() {
+            let v = from as usize;
+            if self.stamp[v] == self.epoch {
+                self.next[i] = self.head[v];
+            }
+            self.stamp[v] = self.epoch;
+            self.head[v] = i as u32;
+        }
+    }
+
+    /// The unused edge of smallest key leaving vertex rank `v`.
+    fn first_unused(&self, v: u32) -> Option<usize> {
+        if self.stamp[v as usize] != self.epoch {
+            return None;
+        }
+        let mut e = self.head[v as usize];
+        while e != NO_EDGE {
+            if !self.used[e as usize] {
+                return Some(e as usize);
+            }
+            e = self.next[e as usize];
+        }
+        None
+    }
+}
+
+/// End of a [`Chains`] list.
+const NO_EDGE: u32 = u32::MAX;
 
 impl Scratch {
     pub(crate) fn new(facets: usize, vertices: usize) -> Self {
@@ -214,6 +278,7 @@ impl Scratch {
             core_stamp: vec![0; facets],
             core_epoch: 0,
             core_on: false,
+            chains: Chains::new(vertices),
         }
     }
 
@@ -379,7 +444,7 @@ fn summarise(
         loops: Vec::new(),
         certified_cos,
     };
-    region.loops = boundary_loops(input, &region, &mut scratch.edges);
+    region.loops = boundary_loops(input, &region, &mut scratch.edges, &mut scratch.chains);
     region
 }
 
@@ -578,30 +643,22 @@ fn boundary_loops(
     input: &MetricInput<'_>,
     region: &Region,
     edges: &mut [(u32, u32, u32)],
+    chains: &mut Chains,
 ) -> Vec<Vec<DVec2>> {
     edges.sort_unstable_by_key(|e| e.0);
-    // Outgoing edges per start vertex, in key order (edges are sorted by key).
-    let mut by_from: Vec<(u32, usize)> = edges.iter().enumerate().map(|(i, e)| (e.1, i)).collect();
-    by_from.sort_unstable();
-    let mut used = vec![false; edges.len()];
+    chains.build(edges);
     let mut loops = Vec::new();
     for start in 0..edges.len() {
-        if used[start] {
+        if chains.used[start] {
             continue;
         }
         let mut points = Vec::new();
         let mut e = start;
         loop {
-            used[e] = true;
+            chains.used[e] = true;
             let (_, from, to) = edges[e];
             points.push(region.project(input.hot.vertex_positions[from as usize]));
-            let lo = by_from.partition_point(|&(v, _)| v < to);
-            let next = by_from[lo..]
-                .iter()
-                .take_while(|&&(v, _)| v == to)
-                .map(|&(_, i)| i)
-                .find(|&i| !used[i]);
-            match next {
+            match chains.first_unused(to) {
                 Some(n) => e = n,
                 None => break,
             }

@@ -244,7 +244,8 @@ pub(crate) fn best_at(
     // the direction before the other half is built.
     for (half, [left, right]) in [[0, 1], [2, 3]].into_iter().enumerate() {
         for k in [left, right] {
-            ws.pieces[k].sort_unstable_by(|p, r| p.lo.total_cmp(&r.lo));
+            // `lo ≥ 0`, so its bits order it as numbers (`+ 0.0` maps −0.0 to 0.0).
+            ws.pieces[k].sort_unstable_by_key(|p| (p.lo + 0.0).to_bits());
             build_envelope(
                 &ws.pieces[k],
                 bases[k],
