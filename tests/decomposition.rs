@@ -5,7 +5,9 @@ mod common;
 
 use rectmesh::TriMesh;
 use rectmesh::decomposition::blockset::MeshOrder;
-use rectmesh::decomposition::candidates::{FloodScratch, covering_set};
+use rectmesh::decomposition::candidates::{
+    FloodScratch, covering_ranks, covering_set, vertex_cover_ranks, vertex_cover_ranks_by_facet,
+};
 use rectmesh::decomposition::{
     Candidates, DecompositionParams, EnergyParams, Greedy, Operator, SurfaceEdit,
     energy_from_scratch,
@@ -704,8 +706,7 @@ fn covering_set_by_id(input: &rectmesh::decomposition::DecompositionInput<'_>, g
     out
 }
 
-/// The floods over the spatial rank layout visit exactly the facets of the definition, in the
-/// same order, also after the layout's geometry is refreshed for moved vertices (ranks kept).
+/// The floods over the spatial rank layout find exactly the facets of the definition, also after the layout's geometry is refreshed for moved vertices (ranks kept).
 #[test]
 fn rank_layout_floods_equal_the_definition() {
     let before = prepared(shape(Shape::Torus, 14, 0.3), 15.0);
@@ -723,7 +724,10 @@ fn rank_layout_floods_equal_the_definition() {
         let mut nontrivial = 0;
         for g in 0..input.geometry.len() as u32 {
             covering_set(&input, &order, g, &mut scratch, &mut cov);
-            assert_eq!(cov, covering_set_by_id(&input, g), "{what}: C({g})");
+            let mut expected = covering_set_by_id(&input, g);
+            cov.sort_unstable();
+            expected.sort_unstable();
+            assert_eq!(cov, expected, "{what}: C({g})");
             nontrivial += usize::from(cov.len() > 3);
         }
         assert!(
@@ -731,6 +735,66 @@ fn rank_layout_floods_equal_the_definition() {
             "{what}: some covering sets span several facets"
         );
     }
+}
+
+/// The floods that accept whole patches find the covering sets of the definition, and the V₂
+/// flood the same vertex set and extent as the facet-by-facet flood, on shapes with flat faces (whole patches everywhere), a jittered torus
+/// before and after its geometry is refreshed, and fandisk.
+#[test]
+fn patch_flood_equals_the_facet_flood() {
+    let mut cases = vec![
+        ("box", prepared(shape(Shape::Box, 12, 0.0), 15.0)),
+        ("cad part", prepared(shape(Shape::CadPart, 10, 0.2), 15.0)),
+    ];
+    let torus = shape(Shape::Torus, 14, 0.3);
+    let mut moved = torus.clone();
+    for p in moved.positions.iter_mut().step_by(5) {
+        *p *= 1.02;
+    }
+    cases.push(("torus", prepared(torus, 15.0)));
+    if let Some(path) = common::mesh_path("fandisk.off") {
+        let mesh = rectmesh::io::load(&path).expect("fandisk loads").mesh;
+        cases.push(("fandisk", prepared(mesh, 15.0)));
+    }
+    let moved = prepared(moved, 15.0);
+    let mut torus_order = MeshOrder::of(&cases[2].1.input());
+    torus_order.refresh(&moved.input());
+    let mut checked = Vec::new();
+    for (what, p) in cases
+        .iter()
+        .map(|(w, p)| (*w, p))
+        .chain([("moved torus", &moved)])
+    {
+        let input = p.input();
+        let order = if what == "moved torus" {
+            torus_order.clone()
+        } else {
+            MeshOrder::of(&input)
+        };
+        let mut scratch = FloodScratch::new(input.geometry.len(), input.positions.len());
+        let (mut cov, mut fast, mut slow) = (Vec::new(), Vec::new(), Vec::new());
+        let stride = (input.geometry.len() / 1500).max(1);
+        for g in (0..input.geometry.len() as u32).step_by(stride) {
+            covering_set(&input, &order, g, &mut scratch, &mut cov);
+            let mut expected = covering_set_by_id(&input, g);
+            cov.sort_unstable();
+            expected.sort_unstable();
+            assert_eq!(cov, expected, "{what}: C({g})");
+            covering_ranks(&input, &order, g, &mut scratch, &mut cov);
+            scratch.track_extent();
+            vertex_cover_ranks(&input, &order, g, &cov, &mut scratch, &mut fast);
+            let fast_extent = scratch.take_extent();
+            scratch.track_extent();
+            vertex_cover_ranks_by_facet(&input, &order, g, &cov, &mut scratch, &mut slow);
+            let slow_extent = scratch.take_extent();
+            fast.sort_unstable();
+            slow.sort_unstable();
+            assert_eq!(fast, slow, "{what}: V₂ of facet {g}");
+            assert_eq!(fast_extent, slow_extent, "{what}: extent of facet {g}");
+        }
+        checked.push(what);
+    }
+    assert!(checked.len() >= 4, "{checked:?}");
 }
 
 /// The [`SurfaceEdit`] between two preparations of the same topology: facets whose geometry or

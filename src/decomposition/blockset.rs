@@ -141,6 +141,8 @@ pub struct MeshOrder {
     /// 10⁻⁹, and |c(f)|₁ + 2ρ, which bounds |p|₁ over f's vertices: what the corner search's
     /// facet pre-filter reads.
     pub(crate) radii: Vec<[f64; 2]>,
+    /// Connected runs of facet ranks that the V₂ flood can accept whole.
+    pub(crate) patches: crate::decomposition::patches::Patches,
 }
 
 impl MeshOrder {
@@ -159,6 +161,7 @@ impl MeshOrder {
             })
         });
         let triangles = facets.gather(|f| input.triangles[f as usize].map(|v| vertices.rank(v)));
+        let patches = crate::decomposition::patches::Patches::new(&neighbors, &triangles);
         let mut order = MeshOrder {
             facets,
             vertices,
@@ -169,6 +172,7 @@ impl MeshOrder {
             positions: Vec::new(),
             boxes: Vec::new(),
             radii: Vec::new(),
+            patches,
         };
         order.refresh(input);
         order
@@ -200,6 +204,8 @@ impl MeshOrder {
                 [r, c.abs().element_sum() + 2.0 * r]
             })
             .collect();
+        self.patches
+            .refresh(&self.normals, &self.centroids, &self.positions);
     }
 }
 

@@ -15,6 +15,7 @@
 
 use crate::components::FacetGeometry;
 use crate::decomposition::blockset::{BlockBuilder, MeshOrder};
+use crate::decomposition::patches::{Enclosure, min_dot};
 use crate::epoch::EpochSet;
 use crate::metric::FacetMetric;
 use crate::metric::corners::{CornerSearch, CoveringFrame};
@@ -71,6 +72,9 @@ pub struct FloodScratch {
     pub(crate) second: EpochSet,
     pub(crate) vertices: EpochSet,
     pub(crate) second_vertices: EpochSet,
+    /// Patches met and patches accepted whole by the V₂ flood ([`vertex_cover_ranks`]).
+    patches_seen: EpochSet,
+    patches_whole: EpochSet,
     /// The covering set (facet ranks) of a generator being removed and of a candidate replacing
     /// it.
     pub(crate) removed_facet_ranks: crate::decomposition::blockset::RankBitmap,
@@ -100,6 +104,8 @@ impl FloodScratch {
             second: EpochSet::new(facets),
             vertices: EpochSet::new(vertices),
             second_vertices: EpochSet::new(vertices),
+            patches_seen: EpochSet::new(facets),
+            patches_whole: EpochSet::new(facets),
             removed_facet_ranks: crate::decomposition::blockset::RankBitmap::new(facets),
             added_facet_ranks: crate::decomposition::blockset::RankBitmap::new(facets),
             delta: Vec::new(),
@@ -114,6 +120,93 @@ impl FloodScratch {
     }
 }
 
+impl FloodScratch {
+    /// Starts tracking the floods' extent: the box of the vertices of every facet they accept.
+    pub fn track_extent(&mut self) {
+        self.extent = Some((DVec3::INFINITY, DVec3::NEG_INFINITY));
+    }
+
+    /// The extent tracked since [`FloodScratch::track_extent`] (min, max), which stops tracking.
+    pub fn take_extent(&mut self) -> Option<(DVec3, DVec3)> {
+        self.extent.take()
+    }
+}
+
+/// Which accepted-facet set of [`FloodScratch`] a flood uses.
+#[derive(Clone, Copy)]
+enum Flood {
+    /// `facets`: the covering flood.
+    Covering,
+    /// `second`: the V₂ flood.
+    Second,
+}
+
+/// What a flood does with a popped facet ([`FloodScratch::whole_patch`]).
+enum PatchStep {
+    /// Its patch was accepted whole earlier: nothing left to do.
+    Done,
+    /// Its patch has just been accepted whole (the patch index): its facets are marked and
+    /// reported, the extent grown by its box and its rim tested; the caller adds what else it
+    /// derives from the patch.
+    Accepted(usize),
+    /// Accept it on its own.
+    Facet,
+}
+
+impl FloodScratch {
+    /// Forgets the patches met by the previous flood.
+    fn start_patches(&mut self) {
+        self.patches_seen.clear();
+        self.patches_whole.clear();
+    }
+
+    /// Whole acceptance ([`crate::decomposition::patches`]) for the popped facet h: the first
+    /// time the flood meets h's patch p it checks `whole(p)`, a test on p's boxes implying
+    /// `passes` at every facet of p; if it holds, every facet of p is marked accepted and given
+    /// to `each` (none of them was popped before, so each is given once), the extent grows by p's
+    /// vertex box (the union of its facets' boxes) and the rim facets that pass are pushed.
+    fn whole_patch(
+        &mut self,
+        order: &MeshOrder,
+        h: u32,
+        flood: Flood,
+        whole: impl Fn(usize) -> bool,
+        passes: impl Fn(u32) -> bool,
+        mut each: impl FnMut(u32),
+    ) -> PatchStep {
+        let patches = &order.patches;
+        let p = patches.of_facet[h as usize];
+        if self.patches_whole.contains(p) {
+            return PatchStep::Done;
+        }
+        if !self.patches_seen.insert(p) || !whole(p as usize) {
+            return PatchStep::Facet;
+        }
+        self.patches_whole.insert(p);
+        let pu = p as usize;
+        let accepted = match flood {
+            Flood::Covering => &mut self.facets,
+            Flood::Second => &mut self.second,
+        };
+        for &f in patches.facets(pu) {
+            accepted.insert(f);
+            each(f);
+        }
+        if let Some((lo, hi)) = &mut self.extent {
+            let [a, b] = patches.vertex_box[pu];
+            *lo = lo.min(a);
+            *hi = hi.max(b);
+        }
+        for &k in patches.rim(pu) {
+            if !accepted.contains(k) && passes(k) {
+                accepted.insert(k);
+                self.stack.push(k);
+            }
+        }
+        PatchStep::Accepted(pu)
+    }
+}
+
 /// Grows `extent` (when tracked) by the vertices of the facet of rank `h`.
 #[inline]
 fn grow_extent(order: &MeshOrder, h: u32, extent: &mut Option<(DVec3, DVec3)>) {
@@ -124,9 +217,11 @@ fn grow_extent(order: &MeshOrder, h: u32, extent: &mut Option<(DVec3, DVec3)>) {
     }
 }
 
-/// C(g) as facet ranks of `order` into `out`, in flood order (deterministic), for the candidate
-/// of facet `g` (an id). The flood runs over `order`'s rank layout, which is what makes it fast;
-/// it visits the facets in the same order as over the ids.
+/// C(g) as facet ranks of `order` into `out`, in a deterministic order, for the candidate of
+/// facet `g` (an id): the component of g in {h : n_h · n_g ≥ cos ε, d∞(c(h), Γ) ≤ 1}. The flood
+/// runs over `order`'s rank layout, which is what makes it fast, and accepts patches whole where
+/// their boxes show that every facet passes ([`crate::decomposition::patches`]): the set is the
+/// facet-by-facet flood's.
 pub fn covering_ranks(
     input: &DecompositionInput<'_>,
     order: &MeshOrder,
@@ -137,29 +232,40 @@ pub fn covering_ranks(
     let m = CoveringFrame::new(&input.metrics[g as usize]);
     let gr = order.facets.rank(g);
     let ng = order.normals[gr as usize];
+    let patches = &order.patches;
+    let passes = |k: u32| {
+        order.normals[k as usize].dot(ng) >= input.cos_epsilon
+            && m.linf(order.centroids[k as usize]) <= 1.0
+    };
+    let whole = |p: usize| {
+        let e = &patches.centroids[p];
+        min_dot(ng, patches.normal_box[p]) >= input.cos_epsilon + 1e-12
+            && m.box_within(e.center, e.half, e.norm1, 1.0)
+    };
     out.clear();
     scratch.facets.clear();
     scratch.facets.insert(gr);
+    scratch.start_patches();
     scratch.stack.clear();
     scratch.stack.push(gr);
     while let Some(h) = scratch.stack.pop() {
-        out.push(h);
-        grow_extent(order, h, &mut scratch.extent);
-        for &k in &order.neighbors[h as usize] {
-            if k == NO_FACET || scratch.facets.contains(k) {
-                continue;
-            }
-            if order.normals[k as usize].dot(ng) >= input.cos_epsilon
-                && m.linf(order.centroids[k as usize]) <= 1.0
-            {
-                scratch.facets.insert(k);
-                scratch.stack.push(k);
+        match scratch.whole_patch(order, h, Flood::Covering, whole, passes, |f| out.push(f)) {
+            PatchStep::Done | PatchStep::Accepted(_) => {}
+            PatchStep::Facet => {
+                out.push(h);
+                grow_extent(order, h, &mut scratch.extent);
+                for &k in &order.neighbors[h as usize] {
+                    if k != NO_FACET && !scratch.facets.contains(k) && passes(k) {
+                        scratch.facets.insert(k);
+                        scratch.stack.push(k);
+                    }
+                }
             }
         }
     }
 }
 
-/// C(g) into `out` as facet ids, in flood order (deterministic), for the candidate of facet `g`.
+/// C(g) into `out` as facet ids, in a deterministic order, for the candidate of facet `g`.
 pub fn covering_set(
     input: &DecompositionInput<'_>,
     order: &MeshOrder,
@@ -233,7 +339,14 @@ pub fn facet_corners(
 }
 
 /// V₂(g) as vertex ranks of `order` into `out` (a deterministic order), given C(g) as the facet
-/// ranks `covering` ([`covering_ranks`]).
+/// ranks `covering` ([`covering_ranks`]): the vertices of C(g), and the vertices w with
+/// d∞(w, Γ) ≤ 2 of the facets reached from g through facets k with n_k · n̄ > 0 and
+/// d∞(c(k), Γ) ≤ 2 (the flood's extent grows by each reached facet's box).
+///
+/// The flood accepts a patch ([`crate::decomposition::patches`]) whole when its boxes show that
+/// every facet of it passes the test (and, for its vertices, that every vertex is within 2), so
+/// the set and the extent are those of the facet-by-facet flood,
+/// [`vertex_cover_ranks_by_facet`].
 pub fn vertex_cover_ranks(
     input: &DecompositionInput<'_>,
     order: &MeshOrder,
@@ -244,6 +357,73 @@ pub fn vertex_cover_ranks(
 ) {
     let m = CoveringFrame::new(&input.metrics[g as usize]);
     let normal = input.metrics[g as usize].normal;
+    covering_vertices(order, covering, scratch, out);
+    let patches = &order.patches;
+    let passes = |k: u32| {
+        order.normals[k as usize].dot(normal) > 0.0 && m.linf(order.centroids[k as usize]) <= 2.0
+    };
+    let gr = order.facets.rank(g);
+    scratch.second.clear();
+    scratch.second.insert(gr);
+    scratch.start_patches();
+    scratch.stack.clear();
+    scratch.stack.push(gr);
+    while let Some(h) = scratch.stack.pop() {
+        let within = |e: &Enclosure| m.box_within(e.center, e.half, e.norm1, 2.0);
+        let whole = |p: usize| {
+            min_dot(normal, patches.normal_box[p]) > 1e-12 && within(&patches.centroids[p])
+        };
+        match scratch.whole_patch(order, h, Flood::Second, whole, passes, |_| {}) {
+            PatchStep::Done => {}
+            PatchStep::Accepted(p) => {
+                let all_within = within(&patches.vertex_enclosure[p]);
+                for &v in patches.vertices(p) {
+                    if !scratch.vertices.contains(v)
+                        && (all_within || m.linf(order.positions[v as usize]) <= 2.0)
+                    {
+                        scratch.vertices.insert(v);
+                        out.push(v);
+                    }
+                }
+            }
+            PatchStep::Facet => accept_facet(order, h, &m, scratch, out, &passes),
+        }
+    }
+}
+
+/// The facet-by-facet flood that [`vertex_cover_ranks`] must equal as a set (with the same
+/// extent): the reference of its tests.
+pub fn vertex_cover_ranks_by_facet(
+    input: &DecompositionInput<'_>,
+    order: &MeshOrder,
+    g: u32,
+    covering: &[u32],
+    scratch: &mut FloodScratch,
+    out: &mut Vec<u32>,
+) {
+    let m = CoveringFrame::new(&input.metrics[g as usize]);
+    let normal = input.metrics[g as usize].normal;
+    covering_vertices(order, covering, scratch, out);
+    let passes = |k: u32| {
+        order.normals[k as usize].dot(normal) > 0.0 && m.linf(order.centroids[k as usize]) <= 2.0
+    };
+    let gr = order.facets.rank(g);
+    scratch.second.clear();
+    scratch.second.insert(gr);
+    scratch.stack.clear();
+    scratch.stack.push(gr);
+    while let Some(h) = scratch.stack.pop() {
+        accept_facet(order, h, &m, scratch, out, &passes);
+    }
+}
+
+/// The vertices of the facets `covering` into `out`, marked in `scratch.vertices`.
+fn covering_vertices(
+    order: &MeshOrder,
+    covering: &[u32],
+    scratch: &mut FloodScratch,
+    out: &mut Vec<u32>,
+) {
     out.clear();
     scratch.vertices.clear();
     for &h in covering {
@@ -253,29 +433,30 @@ pub fn vertex_cover_ranks(
             }
         }
     }
-    let gr = order.facets.rank(g);
-    scratch.second.clear();
-    scratch.second.insert(gr);
-    scratch.stack.clear();
-    scratch.stack.push(gr);
-    while let Some(h) = scratch.stack.pop() {
-        grow_extent(order, h, &mut scratch.extent);
-        for v in order.triangles[h as usize] {
-            if !scratch.vertices.contains(v) && m.linf(order.positions[v as usize]) <= 2.0 {
-                scratch.vertices.insert(v);
-                out.push(v);
-            }
+}
+
+/// One accepted facet h of the V₂ flood: the extent grows by its box, its vertices within 2 join
+/// `out`, and its neighbours that `passes` are accepted and pushed.
+#[inline]
+fn accept_facet(
+    order: &MeshOrder,
+    h: u32,
+    m: &CoveringFrame,
+    scratch: &mut FloodScratch,
+    out: &mut Vec<u32>,
+    passes: &impl Fn(u32) -> bool,
+) {
+    grow_extent(order, h, &mut scratch.extent);
+    for v in order.triangles[h as usize] {
+        if !scratch.vertices.contains(v) && m.linf(order.positions[v as usize]) <= 2.0 {
+            scratch.vertices.insert(v);
+            out.push(v);
         }
-        for &k in &order.neighbors[h as usize] {
-            if k == NO_FACET || scratch.second.contains(k) {
-                continue;
-            }
-            if order.normals[k as usize].dot(normal) > 0.0
-                && m.linf(order.centroids[k as usize]) <= 2.0
-            {
-                scratch.second.insert(k);
-                scratch.stack.push(k);
-            }
+    }
+    for &k in &order.neighbors[h as usize] {
+        if k != NO_FACET && !scratch.second.contains(k) && passes(k) {
+            scratch.second.insert(k);
+            scratch.stack.push(k);
         }
     }
 }

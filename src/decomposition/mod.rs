@@ -11,6 +11,7 @@ pub mod edit;
 pub mod energy;
 pub mod greedy;
 pub mod orphans;
+pub mod patches;
 
 pub use candidates::{
     Candidate, CandidateSelection, Candidates, DecompositionInput, facet_corners,

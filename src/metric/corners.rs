@@ -73,6 +73,19 @@ impl CoveringFrame {
         s.abs().max(t.abs())
     }
 
+    /// Whether every point p of the box `center ± half` has [`CoveringFrame::linf`]`(p) ≤ limit`
+    /// as computed. Over the box the exact coordinate s(p) = Γp·û is at most
+    /// |s(center)| + Σᵢ|ûᵢ|·halfᵢ in absolute value (likewise t), and each computed coordinate is
+    /// within tol of the exact one (at |p|₁ ≤ `norm1`, which must bound |·|₁ over the box); so
+    /// the computed d∞ of any point of the box is at most the larger of the two computed bounds,
+    /// each raised by a relative 10⁻¹² for its own rounding, plus 2·tol. False for NaN.
+    pub fn box_within(&self, center: DVec3, half: DVec3, norm1: f64, limit: f64) -> bool {
+        let (s, t) = self.coords(center);
+        let reach = |axis: DVec3| axis.abs().dot(half) * (1.0 + 1e-12);
+        let worst = (s.abs() + reach(self.u_hat)).max(t.abs() + reach(self.v_hat));
+        worst + 2.0 * self.tolerance(norm1) <= limit
+    }
+
     /// Whether p is covered: d∞(p, Γ) ≤ 1 (false for NaN).
     #[inline]
     pub fn covers(&self, p: DVec3) -> bool {

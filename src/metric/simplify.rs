@@ -147,7 +147,7 @@ impl Chords<'_> {
     fn valid(&self, a: usize, b: usize) -> bool {
         let n = self.points.len();
         let pa = self.points[a];
-        let pb = self.points[b % n];
+        let pb = self.points[if b == n { 0 } else { b }];
         let chord = pb - pa;
         let length = chord.length();
         if length <= self.eps {
@@ -157,7 +157,10 @@ impl Chords<'_> {
         // Outer side of a loop with the region on its left: the right-hand normal.
         let outward = -dir.perp();
         let (mut u_min, mut u_max, mut w_max) = (0.0_f64, length, 0.0_f64);
-        for k in a + 1..b {
+        // The newest vertex first: the chord to b − 1 was valid, so a failure is most likely
+        // there (the test is a conjunction, so the order changes nothing else).
+        let skipped = (a + 1 < b).then(|| b - 1).into_iter().chain(a + 1..b - 1);
+        for k in skipped {
             if self.pinch[k] {
                 return false;
             }
