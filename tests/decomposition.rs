@@ -6,7 +6,7 @@ mod common;
 use rectmesh::TriMesh;
 use rectmesh::decomposition::blockset::MeshOrder;
 use rectmesh::decomposition::candidates::{
-    FloodScratch, covering_ranks, covering_set, vertex_cover_ranks, vertex_cover_ranks_by_facet,
+    FloodScratch, covering_ranks, covering_set, v2_flood, vertex_cover_ranks,
 };
 use rectmesh::decomposition::{
     Candidates, DecompositionParams, EnergyParams, Greedy, Operator, SurfaceEdit,
@@ -785,7 +785,7 @@ fn patch_flood_equals_the_facet_flood() {
             vertex_cover_ranks(&input, &order, g, &cov, &mut scratch, &mut fast);
             let fast_extent = scratch.take_extent();
             scratch.track_extent();
-            vertex_cover_ranks_by_facet(&input, &order, g, &cov, &mut scratch, &mut slow);
+            v2_flood(&input, &order, g, &cov, &mut scratch, &mut slow, false);
             let slow_extent = scratch.take_extent();
             fast.sort_unstable();
             slow.sort_unstable();

@@ -346,7 +346,7 @@ pub fn facet_corners(
 /// The flood accepts a patch ([`crate::decomposition::patches`]) whole when its boxes show that
 /// every facet of it passes the test (and, for its vertices, that every vertex is within 2), so
 /// the set and the extent are those of the facet-by-facet flood,
-/// [`vertex_cover_ranks_by_facet`].
+/// [`v2_flood`] without patches.
 pub fn vertex_cover_ranks(
     input: &DecompositionInput<'_>,
     order: &MeshOrder,
@@ -355,6 +355,21 @@ pub fn vertex_cover_ranks(
     scratch: &mut FloodScratch,
     out: &mut Vec<u32>,
 ) {
+    v2_flood(input, order, g, covering, scratch, out, true);
+}
+
+/// The V₂ flood of [`vertex_cover_ranks`], accepting whole patches when `whole_patches`; without,
+/// it is the facet-by-facet flood that [`vertex_cover_ranks`] must equal as a set, with the same
+/// extent (the reference of its tests).
+pub fn v2_flood(
+    input: &DecompositionInput<'_>,
+    order: &MeshOrder,
+    g: u32,
+    covering: &[u32],
+    scratch: &mut FloodScratch,
+    out: &mut Vec<u32>,
+    whole_patches: bool,
+) {
     let m = CoveringFrame::new(&input.metrics[g as usize]);
     let normal = input.metrics[g as usize].normal;
     covering_vertices(order, covering, scratch, out);
@@ -362,6 +377,9 @@ pub fn vertex_cover_ranks(
     let passes = |k: u32| {
         order.normals[k as usize].dot(normal) > 0.0 && m.linf(order.centroids[k as usize]) <= 2.0
     };
+    let within = |e: &Enclosure| m.box_within(e.center, e.half, e.norm1, 2.0);
+    let whole =
+        |p: usize| min_dot(normal, patches.normal_box[p]) > 1e-12 && within(&patches.centroids[p]);
     let gr = order.facets.rank(g);
     scratch.second.clear();
     scratch.second.insert(gr);
@@ -369,11 +387,12 @@ pub fn vertex_cover_ranks(
     scratch.stack.clear();
     scratch.stack.push(gr);
     while let Some(h) = scratch.stack.pop() {
-        let within = |e: &Enclosure| m.box_within(e.center, e.half, e.norm1, 2.0);
-        let whole = |p: usize| {
-            min_dot(normal, patches.normal_box[p]) > 1e-12 && within(&patches.centroids[p])
+        let step = if whole_patches {
+            scratch.whole_patch(order, h, Flood::Second, whole, passes, |_| {})
+        } else {
+            PatchStep::Facet
         };
-        match scratch.whole_patch(order, h, Flood::Second, whole, passes, |_| {}) {
+        match step {
             PatchStep::Done => {}
             PatchStep::Accepted(p) => {
                 let all_within = within(&patches.vertex_enclosure[p]);
@@ -388,32 +407,6 @@ pub fn vertex_cover_ranks(
             }
             PatchStep::Facet => accept_facet(order, h, &m, scratch, out, &passes),
         }
-    }
-}
-
-/// The facet-by-facet flood that [`vertex_cover_ranks`] must equal as a set (with the same
-/// extent): the reference of its tests.
-pub fn vertex_cover_ranks_by_facet(
-    input: &DecompositionInput<'_>,
-    order: &MeshOrder,
-    g: u32,
-    covering: &[u32],
-    scratch: &mut FloodScratch,
-    out: &mut Vec<u32>,
-) {
-    let m = CoveringFrame::new(&input.metrics[g as usize]);
-    let normal = input.metrics[g as usize].normal;
-    covering_vertices(order, covering, scratch, out);
-    let passes = |k: u32| {
-        order.normals[k as usize].dot(normal) > 0.0 && m.linf(order.centroids[k as usize]) <= 2.0
-    };
-    let gr = order.facets.rank(g);
-    scratch.second.clear();
-    scratch.second.insert(gr);
-    scratch.stack.clear();
-    scratch.stack.push(gr);
-    while let Some(h) = scratch.stack.pop() {
-        accept_facet(order, h, &m, scratch, out, &passes);
     }
 }
 
