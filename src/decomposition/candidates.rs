@@ -72,9 +72,11 @@ pub struct FloodScratch {
     pub(crate) second: EpochSet,
     pub(crate) vertices: EpochSet,
     pub(crate) second_vertices: EpochSet,
-    /// Patches met and patches accepted whole by the V₂ flood ([`vertex_cover_ranks`]).
+    /// Patches met and patches accepted whole by the current flood ([`FloodScratch::whole_patch`]),
+    /// sized on first use for `patch_capacity` patches.
     patches_seen: EpochSet,
     patches_whole: EpochSet,
+    patch_capacity: usize,
     /// The covering set (facet ranks) of a generator being removed and of a candidate replacing
     /// it.
     pub(crate) removed_facet_ranks: crate::decomposition::blockset::RankBitmap,
@@ -104,8 +106,9 @@ impl FloodScratch {
             second: EpochSet::new(facets),
             vertices: EpochSet::new(vertices),
             second_vertices: EpochSet::new(vertices),
-            patches_seen: EpochSet::new(facets),
-            patches_whole: EpochSet::new(facets),
+            patches_seen: EpochSet::default(),
+            patches_whole: EpochSet::default(),
+            patch_capacity: 0,
             removed_facet_ranks: crate::decomposition::blockset::RankBitmap::new(facets),
             added_facet_ranks: crate::decomposition::blockset::RankBitmap::new(facets),
             delta: Vec::new(),
@@ -154,8 +157,13 @@ enum PatchStep {
 }
 
 impl FloodScratch {
-    /// Forgets the patches met by the previous flood.
-    fn start_patches(&mut self) {
+    /// Forgets the patches met by the previous flood, with room for `count` patches.
+    fn start_patches(&mut self, count: usize) {
+        if self.patch_capacity < count {
+            self.patches_seen = EpochSet::new(count);
+            self.patches_whole = EpochSet::new(count);
+            self.patch_capacity = count;
+        }
         self.patches_seen.clear();
         self.patches_whole.clear();
     }
@@ -245,7 +253,7 @@ pub fn covering_ranks(
     out.clear();
     scratch.facets.clear();
     scratch.facets.insert(gr);
-    scratch.start_patches();
+    scratch.start_patches(order.patches.len());
     scratch.stack.clear();
     scratch.stack.push(gr);
     while let Some(h) = scratch.stack.pop() {
@@ -383,7 +391,7 @@ pub fn v2_flood(
     let gr = order.facets.rank(g);
     scratch.second.clear();
     scratch.second.insert(gr);
-    scratch.start_patches();
+    scratch.start_patches(order.patches.len());
     scratch.stack.clear();
     scratch.stack.push(gr);
     while let Some(h) = scratch.stack.pop() {
