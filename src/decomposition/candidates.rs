@@ -750,7 +750,7 @@ fn flood_facet<T>(
     verts: &mut Vec<u32>,
     keep: &KeepSets<'_, T>,
 ) -> FacetFlood<T> {
-    scratch.extent = Some((DVec3::INFINITY, DVec3::NEG_INFINITY));
+    scratch.track_extent();
     covering_ranks(input, order, g, scratch, cov);
     flood_rest(input, order, g, merge, scratch, cov, verts, keep)
 }
@@ -789,7 +789,7 @@ fn flood_rest<T>(
         let sets = keep(candidate, cov, verts, &mut scratch.blocks);
         (candidate, bounds, reach, sets)
     });
-    let (lo, hi) = scratch.extent.take().expect("tracked");
+    let (lo, hi) = scratch.take_extent().expect("tracked");
     FacetFlood {
         rep,
         extent: outward_aabb(lo, hi),
@@ -901,11 +901,10 @@ fn net_floods<T: Send>(
         .map_init(
             || (FloodScratch::new(n, nv), Vec::new()),
             |(scratch, verts), (g, cov)| {
-                let mut extent = Some((DVec3::INFINITY, DVec3::NEG_INFINITY));
+                scratch.track_extent();
                 for &h in &cov {
-                    grow_extent(order, h, &mut extent);
+                    grow_extent(order, h, &mut scratch.extent);
                 }
-                scratch.extent = extent;
                 (
                     g,
                     flood_rest(input, order, g, false, scratch, &cov, verts, keep),

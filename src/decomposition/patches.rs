@@ -108,7 +108,7 @@ impl Patches {
                     ks.extend(
                         neighbors[h as usize]
                             .iter()
-                            .filter(|&&k| k != NO_FACET && !members.contains(&k)),
+                            .filter(|&&k| k != NO_FACET && of_facet[k as usize] != p),
                     );
                 }
                 vs.sort_unstable();
