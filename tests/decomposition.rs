@@ -403,6 +403,39 @@ fn lazy_recosting_equals_eager() {
     assert_exact_and_locally_optimal(&g, &input);
 }
 
+/// The vertex index gives the dirty sets the BVH and prism path gives: the same operators applied,
+/// and the same numbers of exact evaluations, bounds and deferred bounds (so the same operators
+/// re-costed after every application), on a jittered torus, a CAD part and an open saddle.
+#[test]
+fn vertex_index_gives_the_bvh_dirty_sets() {
+    let meshes = [
+        shape(Shape::Torus, 18, 0.3),
+        shape(Shape::CadPart, 6, 0.2),
+        shape(Shape::Saddle, 14, 0.3),
+    ];
+    for mesh in meshes {
+        let p = prepared(mesh, 15.0);
+        let input = p.input();
+        let run = |index: bool| {
+            let mut g = Greedy::new(&input, params(0.5));
+            assert!(g.has_vertex_index(), "small sets fit the cache");
+            if !index {
+                g.drop_vertex_index();
+            }
+            g.run(&input);
+            g
+        };
+        let (with, without) = (run(true), run(false));
+        assert!(with.log().len() > 10);
+        assert_eq!(with.log(), without.log());
+        assert_eq!(with.generators(), without.generators());
+        assert_eq!(
+            (with.recosted(), with.bounded(), with.deferred()),
+            (without.recosted(), without.bounded(), without.deferred())
+        );
+    }
+}
+
 /// Every lower bound the lazy mode would push for an addition is at most the addition's exact
 /// cost, at every state of a run.
 #[test]

@@ -308,6 +308,76 @@ impl BlockSet {
     }
 }
 
+/// A family of [`BlockSet`]s over one order, transposed: for each block of 64 ranks, the sets (by
+/// index) that meet it, in increasing index, with their masks there (compressed rows). Holds one
+/// entry per (set, block) pair, as many as the sets hold together.
+///
+/// Which sets meet a bitmap is then read from the bitmap's own blocks: `Σ_b |sets meeting b|`
+/// mask tests, instead of a test per block of every set a coarser query returns.
+#[derive(Clone, Debug, Default)]
+pub struct BlockIndex {
+    /// Row b is `start[b]..start[b + 1]`.
+    start: Vec<u32>,
+    sets: Vec<u32>,
+    masks: Vec<u64>,
+}
+
+impl BlockIndex {
+    /// The index of `sets` (set i is `sets[i]`) over `blocks` blocks; `None` when a set is missing
+    /// or there would be more than `max_entries` entries.
+    pub fn build<'a>(
+        blocks: usize,
+        sets: impl Iterator<Item = Option<&'a BlockSet>> + Clone,
+        max_entries: usize,
+    ) -> Option<Self> {
+        let mut start = vec![0u32; blocks + 1];
+        let mut total = 0usize;
+        for set in sets.clone() {
+            let set = set?;
+            total += set.block_count();
+            if total > max_entries.min(u32::MAX as usize) {
+                return None;
+            }
+            for &b in set.blocks.iter() {
+                start[b as usize + 1] += 1;
+            }
+        }
+        for b in 0..blocks {
+            start[b + 1] += start[b];
+        }
+        let mut next = start.clone();
+        let (mut ids, mut masks) = (vec![0u32; total], vec![0u64; total]);
+        for (i, set) in sets.enumerate() {
+            for (b, mask) in set?.blocks() {
+                let at = &mut next[b as usize];
+                ids[*at as usize] = i as u32;
+                masks[*at as usize] = mask;
+                *at += 1;
+            }
+        }
+        Some(BlockIndex {
+            start,
+            sets: ids,
+            masks,
+        })
+    }
+
+    /// The sets meeting block `b`, increasing, with their masks there.
+    #[inline]
+    pub fn row(&self, b: u32) -> impl Iterator<Item = (u32, u64)> + '_ {
+        let range = self.start[b as usize] as usize..self.start[b as usize + 1] as usize;
+        self.sets[range.clone()]
+            .iter()
+            .copied()
+            .zip(self.masks[range].iter().copied())
+    }
+
+    /// Bytes held.
+    pub fn bytes(&self) -> usize {
+        4 * self.start.len() + 12 * self.sets.len()
+    }
+}
+
 /// The set bits of a word, lowest first.
 #[derive(Clone, Copy, Debug)]
 pub struct Bits(pub u64);
@@ -485,6 +555,45 @@ mod tests {
         assert!(!set.meets(&bitmap));
         // The builder is reusable.
         assert_eq!(builder.build(&order, &ids[..1]).len(), 1);
+    }
+
+    #[test]
+    fn block_index_rows_are_the_sets_meeting_each_block() {
+        let points = grid(30);
+        let order = SpatialOrder::morton(points.iter().copied());
+        let mut builder = BlockBuilder::default();
+        // Square patches of varying size and place, and an empty set.
+        let sets: Vec<BlockSet> = (0..12u32)
+            .map(|k| {
+                let (x0, y0, side) = (k * 2 % 25, k * 7 % 23, 1 + k % 6);
+                let ids: Vec<u32> = (0..900u32)
+                    .filter(|&i| {
+                        (x0..x0 + side).contains(&(i % 30))
+                            && (y0..y0 + side).contains(&(i / 30))
+                            && k != 5
+                    })
+                    .collect();
+                builder.build(&order, &ids)
+            })
+            .collect();
+        let index =
+            BlockIndex::build(order.blocks(), sets.iter().map(Some), usize::MAX).expect("fits");
+        for b in 0..order.blocks() as u32 {
+            let want: Vec<(u32, u64)> = sets
+                .iter()
+                .enumerate()
+                .filter_map(|(i, s)| {
+                    s.blocks()
+                        .find(|&(sb, _)| sb == b)
+                        .map(|(_, m)| (i as u32, m))
+                })
+                .collect();
+            assert_eq!(index.row(b).collect::<Vec<_>>(), want, "block {b}");
+        }
+        let entries: usize = sets.iter().map(BlockSet::block_count).sum();
+        assert!(BlockIndex::build(order.blocks(), sets.iter().map(Some), entries - 1).is_none());
+        let missing = sets.iter().enumerate().map(|(i, s)| (i != 3).then_some(s));
+        assert!(BlockIndex::build(order.blocks(), missing, usize::MAX).is_none());
     }
 
     #[test]

@@ -23,7 +23,9 @@
 //! same way; its exact deletion cost, its relocation bounds and the deletion side of its exact
 //! relocation evaluations read them.
 
-use super::blockset::{Bits, BlockBuilder, BlockSet, CountPlanes, MeshOrder, RankBitmap};
+use super::blockset::{
+    Bits, BlockBuilder, BlockIndex, BlockSet, CountPlanes, MeshOrder, RankBitmap,
+};
 use super::candidates::{
     Candidate, CandidateSelection, Candidates, DecompositionInput, FloodScratch, covering_ranks,
     vertex_cover_ranks,
@@ -394,6 +396,16 @@ impl SetCache {
         SetsRef::Computed(sets)
     }
 
+    /// The index of every candidate's V₂ over `blocks` vertex blocks ([`BlockIndex`]), if the
+    /// cache holds every candidate's sets (so the index, no larger than their V₂, fits too).
+    fn vertex_index(&self, blocks: usize) -> Option<BlockIndex> {
+        BlockIndex::build(
+            blocks,
+            self.sets.iter().map(|s| s.get().map(|s| &s.vertices)),
+            CACHE_CAPACITY / 12,
+        )
+    }
+
     /// Empties the cache if it holds more than [`CACHE_CAPACITY`] bytes.
     fn trim(&mut self) {
         if *self.held.get_mut() > CACHE_CAPACITY {
@@ -490,6 +502,27 @@ impl RelocationChanges {
         RelocationChanges {
             stamps: vec![u64::MAX; vertices.block_count()].into(),
             changes: vec![0.0; vertices.len()].into(),
+        }
+    }
+}
+
+/// Per-candidate buffers of [`Greedy::dirty_from_index`]: whether a candidate was met in the
+/// current scan (`seen` equal to `epoch`), whether it is kept, and its Σ of ⌊w⌋ drops.
+#[derive(Clone, Debug, Default)]
+struct DirtyScan {
+    epoch: u64,
+    seen: Vec<u64>,
+    keep: Vec<bool>,
+    drop: Vec<f64>,
+}
+
+impl DirtyScan {
+    fn new(candidates: usize) -> Self {
+        DirtyScan {
+            epoch: 0,
+            seen: vec![0; candidates],
+            keep: vec![false; candidates],
+            drop: vec![0.0; candidates],
         }
     }
 }
@@ -718,6 +751,12 @@ pub struct Greedy {
     floor_scale: f64,
     /// The vertex ranks the last application touched (V₂ of the generators it removed and added).
     touched: RankBitmap,
+    /// V₂ of every candidate transposed over the vertex blocks, when every candidate's sets were
+    /// at hand and fit the cache (decision 0022): the dirty set is read from it exactly. Without
+    /// it, the BVH and the prisms narrow the candidates first ([`Greedy::dirty_operators`]).
+    vertex_index: Option<BlockIndex>,
+    /// Per-candidate buffers of the dirty scan over `vertex_index`.
+    scan: DirtyScan,
     /// Flood buffers of the sequential part of [`Greedy::step`], kept across calls so that small
     /// budgets do not reallocate them.
     scratch: FloodScratch,
@@ -899,16 +938,20 @@ impl Greedy {
                 self.sources[t as usize].push(g as u32);
             }
         }
-        // Candidates whose V₂ meets V₂ of a removed generator (BVH hits on the old boxes, whose
-        // unmoved vertices are where they were, then the exact filter).
-        let mut near = Vec::new();
-        for b in &touched_bounds {
-            self.candidates.overlapping(b, &mut near);
+        // Candidates whose V₂ meets V₂ of a removed generator: from the vertex index, or BVH hits
+        // on the old boxes (whose unmoved vertices are where they were), then the exact filter.
+        if self.vertex_index.is_some() {
+            dirty.extend(self.dirty_from_index(&change.vertices, false).0);
+        } else {
+            let mut near = Vec::new();
+            for b in &touched_bounds {
+                self.candidates.overlapping(b, &mut near);
+            }
+            near.sort_unstable();
+            near.dedup();
+            self.retain_touching(input, &change.vertices, false, &mut near);
+            dirty.extend(near);
         }
-        near.sort_unstable();
-        near.dedup();
-        self.retain_touching(input, &change.vertices, false, &mut near);
-        dirty.extend(near);
         let rebuilt_count = fresh.len();
         dirty.extend(fresh);
         dirty.sort_unstable();
@@ -1039,6 +1082,10 @@ impl Greedy {
         self.targets = targets;
         self.sources = vec![Vec::new(); nc];
         self.candidates = candidates;
+        if self.vertex_index.is_some() {
+            self.vertex_index = self.cache.vertex_index(self.order.vertices.blocks());
+        }
+        self.scan = DirtyScan::new(nc);
     }
 
     /// Candidates of `input` and an empty generator set; the queue is empty.
@@ -1072,12 +1119,14 @@ impl Greedy {
         let nv = input.positions.len();
         let touched = RankBitmap::new(nv);
         let blocks = order.vertices.blocks();
+        let cache = SetCache::filled(sets);
+        let vertex_index = cache.vertex_index(blocks);
         Greedy {
             params,
             placed: vec![false; nc],
             placed_count: 0,
             sets: vec![None; nc],
-            cache: SetCache::filled(sets),
+            cache,
             addition_sums: SumCache::new(nc),
             deletion_changes: SumCache::new(nc),
             relocation_changes: SumCache::new(nc),
@@ -1112,6 +1161,8 @@ impl Greedy {
             add_floor_prefix: vec![0.0; blocks * PREFIX],
             floor_scale: 0.0,
             touched,
+            vertex_index,
+            scan: DirtyScan::new(nc),
             scratch: FloodScratch::new(nf, nv),
             pool: ScratchPool::default(),
             candidates,
@@ -1213,6 +1264,19 @@ impl Greedy {
     /// The parameters.
     pub fn params(&self) -> &DecompositionParams {
         &self.params
+    }
+
+    /// Whether dirty sets are read from the vertex index (every candidate's V₂ transposed over the
+    /// vertex blocks, built when every candidate's sets fit the set cache) rather than narrowed
+    /// by the BVH and the candidates' prisms first. Either way they are the same sets.
+    pub fn has_vertex_index(&self) -> bool {
+        self.vertex_index.is_some()
+    }
+
+    /// Drops the vertex index for good (its memory, about that of every candidate's V₂): dirty
+    /// sets then come from the BVH and the prisms, the same sets more slowly.
+    pub fn drop_vertex_index(&mut self) {
+        self.vertex_index = None;
     }
 
     /// Relocation targets of candidate `g`: the sampled candidates covered by g, t kept when
@@ -2075,6 +2139,11 @@ impl Greedy {
         input: &DecompositionInput<'_>,
         change: &Change,
     ) -> Vec<Operator> {
+        let keep_pure = change.removed.is_none() && self.bounds_valid();
+        if self.vertex_index.is_some() {
+            let (dirty, drops) = self.dirty_from_index(&change.vertices, keep_pure);
+            return self.operators_of(&dirty, keep_pure.then_some(&drops[..]));
+        }
         let mut dirty = Vec::new();
         let mut hits = Vec::new();
         for c in [change.removed, change.added].into_iter().flatten() {
@@ -2107,9 +2176,60 @@ impl Greedy {
         // that is pushed instead, as a deferred bound (a slack of 10⁻⁹ covers its rounding), and
         // recomputed only if it reaches the top (rocker-arm: 589 bounds per applied operator
         // become 355 bounds and 273 deferred ones).
-        let keep_pure = change.removed.is_none() && self.bounds_valid();
         let drops = self.retain_touching(input, &change.vertices, keep_pure, &mut dirty);
         self.operators_of(&dirty, keep_pure.then_some(&drops[..]))
+    }
+
+    /// The candidates [`Greedy::retain_touching`] would keep of the BVH's, read from the vertex
+    /// index: those whose V₂ meets `vertices`, except that with `keep_pure` an unplaced candidate
+    /// with pure keys is kept only where its V₂ meets the ranks whose ⌊w⌋ was lowered. Sorted, with
+    /// each one's Σ_{w ∈ V₂} of how much ⌊w⌋ fell (0 for the others), summed in rank order as
+    /// `retain_touching` sums it: the blocks are scanned in increasing order, and the lowered
+    /// ranks lie in touched blocks.
+    fn dirty_from_index(&mut self, vertices: &[u32], keep_pure: bool) -> (Vec<u32>, Vec<f64>) {
+        self.touched.clear();
+        let mut blocks: Vec<u32> = Vec::with_capacity(vertices.len());
+        for &w in vertices {
+            let rank = self.order.vertices.rank(w);
+            self.touched.insert(rank);
+            blocks.push(rank >> 6);
+        }
+        blocks.sort_unstable();
+        blocks.dedup();
+        let index = self.vertex_index.as_ref().expect("vertex index");
+        let scan = &mut self.scan;
+        scan.epoch += 1;
+        let mut found = Vec::new();
+        for b in blocks {
+            let (touched, lowered) = (self.touched.word(b), self.lowered.word(b));
+            for (o, mask) in index.row(b) {
+                if mask & touched == 0 {
+                    continue;
+                }
+                let at = o as usize;
+                if scan.seen[at] != scan.epoch {
+                    scan.seen[at] = scan.epoch;
+                    scan.keep[at] = false;
+                    scan.drop[at] = 0.0;
+                    found.push(o);
+                }
+                if !(keep_pure && self.pure[at] && !self.placed[at]) {
+                    scan.keep[at] = true;
+                    continue;
+                }
+                let hit = mask & lowered;
+                if hit != 0 {
+                    scan.keep[at] = true;
+                    for bit in Bits(hit) {
+                        scan.drop[at] += self.floor_drop[(b << 6 | bit) as usize];
+                    }
+                }
+            }
+        }
+        found.retain(|&o| scan.keep[o as usize]);
+        found.sort_unstable();
+        let drops = found.iter().map(|&o| scan.drop[o as usize]).collect();
+        (found, drops)
     }
 
     /// Keeps the candidates of `dirty` whose V₂ meets `vertices`; with `keep_pure`, drops too the
