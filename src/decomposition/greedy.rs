@@ -565,6 +565,16 @@ struct VertexState {
     energy: f64,
 }
 
+/// What the bounds and the zone tests read of a vertex's [`VertexState`], packed apart from the
+/// generator lists (16 bytes by rank, where a state is 272): E_f(w), |N_w| and the zone count.
+/// Brought up to date with the state by [`Greedy::settle`].
+#[derive(Clone, Copy, Debug, Default)]
+struct VertexBrief {
+    energy: f64,
+    covering: u32,
+    zones: u32,
+}
+
 /// ⌊w⌋ of [`Greedy::add_bound`] at a vertex with E_f(w) = `energy` and n = `covering` generators:
 /// −2E_f/(n + 1) for n ≥ 2, −E_f otherwise.
 fn addition_floor(energy: f64, covering: usize) -> f64 {
@@ -703,6 +713,8 @@ pub struct Greedy {
     /// one record per vertex, by vertex *rank* so that the walks over V₂'s blocks read
     /// neighbouring records.
     vertex_state: Vec<VertexState>,
+    /// E_f(w), |N_w| and the zone count of every vertex by rank, as in `vertex_state`.
+    brief: Vec<VertexBrief>,
     /// E_f(w) per vertex: the same values as `vertex_state`, as a slice for the callers.
     vertex_energy: Vec<f64>,
     coverage_energy: u64,
@@ -1136,6 +1148,7 @@ impl Greedy {
             coverage: vec![0; nf],
             coverage_planes: CountPlanes::new(nf),
             vertex_state: vec![VertexState::default(); nv],
+            brief: vec![VertexBrief::default(); nv],
             vertex_energy: vec![0.0; nv],
             coverage_energy: nf as u64,
             conformity_energy: 0.0,
@@ -1392,7 +1405,7 @@ impl Greedy {
     /// given by its rank.
     fn zone_free(&self, rank: u32) -> bool {
         self.params.energy.isolation != Isolation::AllVertices
-            && self.vertex_state[rank as usize].zones == 0
+            && self.brief[rank as usize].zones == 0
     }
 
     /// The exact cost of a feasible operator, from the current state (read-only).
@@ -1797,9 +1810,9 @@ impl Greedy {
             run[..end - base].copy_from_slice(&self.add_floor[base..end]);
             for bit in Bits(mask) {
                 let rank = base + bit as usize;
-                let state = &self.vertex_state[rank];
-                let e = state.energy + scratch.delta[rank];
-                run[bit as usize] = addition_floor(e, state.cover.len() - 1);
+                let brief = self.brief[rank];
+                let e = brief.energy + scratch.delta[rank];
+                run[bit as usize] = addition_floor(e, brief.covering as usize - 1);
             }
             let at = b as usize * PREFIX;
             let scale = prefix_sums(&run[..end - base], &mut without.prefix[at..at + PREFIX]);
@@ -2113,6 +2126,11 @@ impl Greedy {
             );
             self.conformity_energy += e - state.energy;
             state.energy = e;
+            self.brief[rank as usize] = VertexBrief {
+                energy: e,
+                covering: state.cover.len() as u32,
+                zones: state.zones,
+            };
             self.vertex_energy[w as usize] = e;
             let floor = addition_floor(e, state.cover.len());
             if floor < self.add_floor[rank as usize] {
