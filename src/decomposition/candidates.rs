@@ -592,16 +592,13 @@ impl MatchFrame {
 /// Whether rectangle `h` is within `tol` of rectangle `k` corner for corner (each corner of either
 /// within L∞ `tol`, in the other's metric, of some corner of the other) and their average normals
 /// are within `cos_normal` of each other.
-fn rectangles_match(k: &MatchFrame, h: &FacetMetric, tol: f64, cos_normal: f64) -> bool {
+fn rectangles_match(k: &MatchFrame, h: &MatchFrame, tol: f64, cos_normal: f64) -> bool {
     let near = |a: &MatchFrame, b: &MatchFrame| {
         b.corners
             .iter()
             .all(|&p| a.corners.iter().any(|&q| a.within(q, p, tol)))
     };
-    k.normal.dot(h.normal) >= cos_normal && {
-        let h = MatchFrame::new(h);
-        near(k, &h) && near(&h, k)
-    }
+    k.normal.dot(h.normal) >= cos_normal && near(k, h) && near(h, k)
 }
 
 /// What [`Candidates::select_with`] keeps of each candidate:
@@ -825,6 +822,16 @@ fn net_pass(
     });
     let mut kept: Vec<u32> = Vec::new();
     let mut covering: Vec<Vec<u32>> = Vec::new();
+    // Every facet's frame by rank, computed once, when the pass compares most facets (the whole
+    // surface; amo: its covering sets hold 1.9K facets each), else per comparison (the few freed
+    // facets of an edit). Read in C's rank order, the table is walked nearly in sequence.
+    let frames: Option<Vec<MatchFrame>> = (8 * facets.len() >= n).then(|| {
+        (0..n as u32)
+            .into_par_iter()
+            .map(|r| MatchFrame::new(&input.metrics[order.facets.element(r) as usize]))
+            .collect()
+    });
+    let frames = frames.as_deref();
     const CHUNK: usize = 512;
     let pool = std::sync::Mutex::new(Vec::new());
     for chunk in facets.chunks(CHUNK) {
@@ -843,16 +850,29 @@ fn net_pass(
                         covering_ranks(input, order, f, &mut scratch, &mut cov);
                         let matches = cov
                             .iter()
-                            .map(|&h| order.facets.element(h))
-                            .filter(|&h| {
-                                h != f
-                                    && free[h as usize] == u32::MAX
-                                    && rectangles_match(
-                                        &mine,
-                                        &input.metrics[h as usize],
-                                        tol,
-                                        cos_normal,
-                                    )
+                            .filter_map(|&r| {
+                                let h = order.facets.element(r);
+                                let free = h != f && free[h as usize] == u32::MAX;
+                                let matched = free
+                                    && match frames {
+                                        Some(frames) => rectangles_match(
+                                            &mine,
+                                            &frames[r as usize],
+                                            tol,
+                                            cos_normal,
+                                        ),
+                                        None => {
+                                            let m = &input.metrics[h as usize];
+                                            mine.normal.dot(m.normal) >= cos_normal
+                                                && rectangles_match(
+                                                    &mine,
+                                                    &MatchFrame::new(m),
+                                                    tol,
+                                                    cos_normal,
+                                                )
+                                        }
+                                    };
+                                matched.then_some(h)
                             })
                             .collect();
                         (f, matches, cov.clone())
