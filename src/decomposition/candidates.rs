@@ -593,10 +593,18 @@ impl MatchFrame {
 /// within L∞ `tol`, in the other's metric, of some corner of the other) and their average normals
 /// are within `cos_normal` of each other.
 fn rectangles_match(k: &MatchFrame, h: &MatchFrame, tol: f64, cos_normal: f64) -> bool {
+    // Each corner of b near some corner of a. Corners run around both rectangles the same way
+    // when their frames turn alike, so the search for corner i starts at the corner of a that
+    // corner i − 1 found, advanced by one: the answer does not depend on the order tried.
     let near = |a: &MatchFrame, b: &MatchFrame| {
-        b.corners
-            .iter()
-            .all(|&p| a.corners.iter().any(|&q| a.within(q, p, tol)))
+        let mut shift = 0;
+        b.corners.iter().enumerate().all(|(i, &p)| {
+            (0..4)
+                .map(|j| (i + shift + j) % 4)
+                .find(|&k| a.within(a.corners[k], p, tol))
+                .inspect(|&k| shift = (k + 4 - i) % 4)
+                .is_some()
+        })
     };
     k.normal.dot(h.normal) >= cos_normal && near(k, h) && near(h, k)
 }
