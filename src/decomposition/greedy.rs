@@ -483,6 +483,21 @@ struct DeletionChanges {
     stamps: Box<[u64]>,
     sums: Box<[f64]>,
     changes: Box<[f64]>,
+    /// ⌊w⌋ without the generator over the blocks of its V₂, for its relocation bounds (allocated
+    /// by the first of them).
+    floors: Option<FloorsWithout>,
+}
+
+/// The prefix sums of ⌊w⌋ in the state without a placed generator g ([`WithoutFloors`]) for each
+/// block of V₂(g), [`PREFIX`] per block, with |P[64]| and the block stamp they were computed at
+/// (u64::MAX: never). A block's sums read ⌊w⌋ at its 64 ranks and g's deletion changes at its
+/// ranks of V₂(g), which move only with the block's stamp: while it holds, they are what a
+/// fresh computation would give, bit for bit.
+#[derive(Clone, Debug)]
+struct FloorsWithout {
+    stamps: Box<[u64]>,
+    prefix: Box<[f64]>,
+    scale: Box<[f64]>,
 }
 
 /// The vertex changes of a relocation g → t over V₂(t) (in rank order), E_f(w) with g removed and
@@ -1577,6 +1592,7 @@ impl Greedy {
             stamps: vec![u64::MAX; r.vertices.block_count()].into(),
             sums: vec![0.0; r.vertices.block_count()].into(),
             changes: vec![0.0; r.vertices.len()].into(),
+            floors: None,
         });
         let mut total = 0.0;
         let mut at = 0;
@@ -1798,26 +1814,47 @@ impl Greedy {
         let mut removed_ranks = std::mem::take(&mut scratch.removed_ranks);
         removed_ranks.clear();
         removed_ranks.insert_set(&rem.vertices);
-        // ⌊w⌋ without g over the blocks of V₂(g), once for all targets.
+        // ⌊w⌋ without g over the blocks of V₂(g), once for all targets, recomputed only in the
+        // blocks whose stamp moved since g's last relocation bounds ([`FloorsWithout`]).
         let mut without = std::mem::take(&mut scratch.without_floors);
         let nv = self.add_floor.len();
         without.prefix.resize(nv.div_ceil(64) * PREFIX, 0.0);
         without.scale = 0.0;
+        let mut slot = self.deletion_changes.0[g as usize]
+            .lock()
+            .expect("sum cache");
+        let blocks = rem.vertices.block_count();
+        let kept = slot
+            .as_mut()
+            .expect("deletion changes just computed")
+            .floors
+            .get_or_insert_with(|| FloorsWithout {
+                stamps: vec![u64::MAX; blocks].into(),
+                prefix: vec![0.0; blocks * PREFIX].into(),
+                scale: vec![0.0; blocks].into(),
+            });
         let mut run = [0.0; 64];
-        for (b, mask) in rem.vertices.blocks() {
-            let base = (b as usize) << 6;
-            let end = (base + 64).min(nv);
-            run[..end - base].copy_from_slice(&self.add_floor[base..end]);
-            for bit in Bits(mask) {
-                let rank = base + bit as usize;
-                let brief = self.brief[rank];
-                let e = brief.energy + scratch.delta[rank];
-                run[bit as usize] = addition_floor(e, brief.covering as usize - 1);
+        for (i, (b, mask)) in rem.vertices.blocks().enumerate() {
+            let own = &mut kept.prefix[i * PREFIX..(i + 1) * PREFIX];
+            let stamp = self.block_stamp[b as usize];
+            if kept.stamps[i] != stamp {
+                let base = (b as usize) << 6;
+                let end = (base + 64).min(nv);
+                run[..end - base].copy_from_slice(&self.add_floor[base..end]);
+                for bit in Bits(mask) {
+                    let rank = base + bit as usize;
+                    let brief = self.brief[rank];
+                    let e = brief.energy + scratch.delta[rank];
+                    run[bit as usize] = addition_floor(e, brief.covering as usize - 1);
+                }
+                kept.scale[i] = prefix_sums(&run[..end - base], own);
+                kept.stamps[i] = stamp;
             }
             let at = b as usize * PREFIX;
-            let scale = prefix_sums(&run[..end - base], &mut without.prefix[at..at + PREFIX]);
-            without.scale = without.scale.max(scale);
+            without.prefix[at..at + PREFIX].copy_from_slice(own);
+            without.scale = without.scale.max(kept.scale[i]);
         }
+        drop(slot);
         let alpha = self.params.energy.alpha;
         let bounds = targets
             .iter()
