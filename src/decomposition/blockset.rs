@@ -294,6 +294,32 @@ impl BlockSet {
         self.ranks().map(|r| order.element(r))
     }
 
+    /// Calls `each(b, self \ other, other \ self)` with the masks of the two differences at every
+    /// block b of either set, in increasing block order (a merge of the two block lists).
+    pub fn differences(&self, other: &BlockSet, mut each: impl FnMut(u32, u64, u64)) {
+        let (mut i, mut j) = (0, 0);
+        while i < self.blocks.len() || j < other.blocks.len() {
+            let bi = self.blocks.get(i).copied().unwrap_or(u32::MAX);
+            let bj = other.blocks.get(j).copied().unwrap_or(u32::MAX);
+            match bi.cmp(&bj) {
+                std::cmp::Ordering::Less => {
+                    each(bi, self.masks[i], 0);
+                    i += 1;
+                }
+                std::cmp::Ordering::Greater => {
+                    each(bj, 0, other.masks[j]);
+                    j += 1;
+                }
+                std::cmp::Ordering::Equal => {
+                    let (m, n) = (self.masks[i], other.masks[j]);
+                    each(bi, m & !n, n & !m);
+                    i += 1;
+                    j += 1;
+                }
+            }
+        }
+    }
+
     /// Whether the set meets `bitmap`, whose word b holds ranks 64b..64b + 63.
     pub fn meets(&self, bitmap: &RankBitmap) -> bool {
         self.blocks
@@ -594,6 +620,41 @@ mod tests {
         assert!(BlockIndex::build(order.blocks(), sets.iter().map(Some), entries - 1).is_none());
         let missing = sets.iter().enumerate().map(|(i, s)| (i != 3).then_some(s));
         assert!(BlockIndex::build(order.blocks(), missing, usize::MAX).is_none());
+    }
+
+    #[test]
+    fn differences_are_the_set_differences_by_block() {
+        let points = grid(30);
+        let order = SpatialOrder::morton(points.iter().copied());
+        let mut builder = BlockBuilder::default();
+        let square = |x0: u32, y0: u32, side: u32| -> Vec<u32> {
+            (0..900u32)
+                .filter(|&i| {
+                    (x0..x0 + side).contains(&(i % 30)) && (y0..y0 + side).contains(&(i / 30))
+                })
+                .collect()
+        };
+        for (p, q) in [
+            (square(2, 3, 9), square(6, 5, 12)),
+            (square(0, 0, 5), square(20, 20, 6)),
+            (square(4, 4, 8), Vec::new()),
+        ] {
+            let (a, b) = (builder.build(&order, &p), builder.build(&order, &q));
+            let (mut only_a, mut only_b, mut blocks) = (Vec::new(), Vec::new(), Vec::new());
+            a.differences(&b, |block, x, y| {
+                blocks.push(block);
+                only_a.extend(Bits(x).map(|i| order.element(block << 6 | i)));
+                only_b.extend(Bits(y).map(|i| order.element(block << 6 | i)));
+            });
+            assert!(blocks.windows(2).all(|w| w[0] < w[1]));
+            let minus = |x: &[u32], y: &[u32]| -> Vec<u32> {
+                x.iter().copied().filter(|e| !y.contains(e)).collect()
+            };
+            only_a.sort_unstable();
+            only_b.sort_unstable();
+            assert_eq!(only_a, minus(&p, &q));
+            assert_eq!(only_b, minus(&q, &p));
+        }
     }
 
     #[test]

@@ -77,10 +77,6 @@ pub struct FloodScratch {
     patches_seen: EpochSet,
     patches_whole: EpochSet,
     patch_capacity: usize,
-    /// The covering set (facet ranks) of a generator being removed and of a candidate replacing
-    /// it.
-    pub(crate) removed_facet_ranks: crate::decomposition::blockset::RankBitmap,
-    pub(crate) added_facet_ranks: crate::decomposition::blockset::RankBitmap,
     /// Per-vertex values of a generator being removed (grown on first use). The greedy keys
     /// `second_vertices` and `delta` by vertex rank.
     pub(crate) delta: Vec<f64>,
@@ -109,8 +105,6 @@ impl FloodScratch {
             patches_seen: EpochSet::default(),
             patches_whole: EpochSet::default(),
             patch_capacity: 0,
-            removed_facet_ranks: crate::decomposition::blockset::RankBitmap::new(facets),
-            added_facet_ranks: crate::decomposition::blockset::RankBitmap::new(facets),
             delta: Vec::new(),
             blocks: Default::default(),
             facet_list: Vec::new(),

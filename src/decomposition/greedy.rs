@@ -521,23 +521,29 @@ impl RelocationChanges {
     }
 }
 
-/// Per-candidate buffers of [`Greedy::dirty_from_index`]: whether a candidate was met in the
-/// current scan (`seen` equal to `epoch`), whether it is kept, and its Σ of ⌊w⌋ drops.
+/// Per-candidate buffers of [`Greedy::dirty_from_index`], one record per candidate so that an
+/// index entry reads one place.
 #[derive(Clone, Debug, Default)]
 struct DirtyScan {
     epoch: u64,
-    seen: Vec<u64>,
-    keep: Vec<bool>,
-    drop: Vec<f64>,
+    met: Vec<Met>,
+}
+
+/// A candidate in the current scan (`epoch` equal to the scan's): whether it reads the lowered
+/// ranks only (`pure`), whether it is kept, and its Σ of ⌊w⌋ drops.
+#[derive(Clone, Copy, Debug, Default)]
+struct Met {
+    epoch: u64,
+    drop: f64,
+    pure: bool,
+    keep: bool,
 }
 
 impl DirtyScan {
     fn new(candidates: usize) -> Self {
         DirtyScan {
             epoch: 0,
-            seen: vec![0; candidates],
-            keep: vec![false; candidates],
-            drop: vec![0.0; candidates],
+            met: vec![Met::default(); candidates],
         }
     }
 }
@@ -1345,27 +1351,20 @@ impl Greedy {
     }
 
     /// ΔE_v of replacing the generator with sets `r` by the candidate with sets `a`: +(2v − 1) on
-    /// C(a) \ C(r), +(3 − 2v) on C(r) \ C(a). The ranks of C(r) must be in
-    /// `scratch.removed_facet_ranks`.
-    fn replacement_coverage(
-        &self,
-        r: &CandidateSets,
-        a: &CandidateSets,
-        scratch: &mut FloodScratch,
-    ) -> i64 {
+    /// C(a) \ C(r), +(3 − 2v) on C(r) \ C(a), the differences taken block by block.
+    fn replacement_coverage(&self, r: &CandidateSets, a: &CandidateSets) -> i64 {
         let planes = &self.coverage_planes;
-        let only = |set: &CandidateSets, other: &RankBitmap| {
-            set.facets
-                .blocks()
-                .fold((0i64, 0i64), |(sum, len), (b, mask)| {
-                    let m = mask & !other.word(b);
-                    (sum + planes.sum(b, m) as i64, len + m.count_ones() as i64)
-                })
-        };
-        scratch.added_facet_ranks.clear();
-        scratch.added_facet_ranks.insert_set(&a.facets);
-        let (added_sum, added_len) = only(a, &scratch.removed_facet_ranks);
-        let (removed_sum, removed_len) = only(r, &scratch.added_facet_ranks);
+        let (mut added_sum, mut added_len, mut removed_sum, mut removed_len) = (0, 0, 0, 0);
+        r.facets.differences(&a.facets, |b, only_r, only_a| {
+            if only_a != 0 {
+                added_sum += planes.sum(b, only_a) as i64;
+                added_len += only_a.count_ones() as i64;
+            }
+            if only_r != 0 {
+                removed_sum += planes.sum(b, only_r) as i64;
+                removed_len += only_r.count_ones() as i64;
+            }
+        });
         2 * added_sum - added_len + 3 * removed_len - 2 * removed_sum
     }
 
@@ -1446,11 +1445,7 @@ impl Greedy {
         let coverage = match (rem, add) {
             (None, Some(a)) => self.addition_coverage(a),
             (Some(r), None) => self.deletion_coverage(r),
-            (Some(r), Some(a)) => {
-                scratch.removed_facet_ranks.clear();
-                scratch.removed_facet_ranks.insert_set(&r.facets);
-                self.replacement_coverage(r, a, scratch)
-            }
+            (Some(r), Some(a)) => self.replacement_coverage(r, a),
             (None, None) => 0,
         };
 
@@ -1799,8 +1794,6 @@ impl Greedy {
     ) -> (Cost, Vec<(f64, bool)>) {
         let rem = self.sets[g as usize].clone().expect("placed");
         // ΔE(delete g), in the order `evaluate` sums it, recording each vertex's change.
-        scratch.removed_facet_ranks.clear();
-        scratch.removed_facet_ranks.insert_set(&rem.facets);
         let coverage = self.deletion_coverage(&rem);
         scratch.delta.resize(input.positions.len(), 0.0);
         let delta = &mut scratch.delta;
@@ -1866,7 +1859,7 @@ impl Greedy {
                     self.candidates.list[t as usize],
                     scratch,
                 );
-                let coverage = self.replacement_coverage(&rem, &add, scratch);
+                let coverage = self.replacement_coverage(&rem, &add);
                 let slot = self.relocation_changes.0[t as usize]
                     .lock()
                     .expect("sum cache");
@@ -2261,29 +2254,32 @@ impl Greedy {
                 if mask & touched == 0 {
                     continue;
                 }
-                let at = o as usize;
-                if scan.seen[at] != scan.epoch {
-                    scan.seen[at] = scan.epoch;
-                    scan.keep[at] = false;
-                    scan.drop[at] = 0.0;
+                let met = &mut scan.met[o as usize];
+                if met.epoch != scan.epoch {
+                    *met = Met {
+                        epoch: scan.epoch,
+                        drop: 0.0,
+                        pure: keep_pure && self.pure[o as usize] && !self.placed[o as usize],
+                        keep: false,
+                    };
                     found.push(o);
                 }
-                if !(keep_pure && self.pure[at] && !self.placed[at]) {
-                    scan.keep[at] = true;
+                if !met.pure {
+                    met.keep = true;
                     continue;
                 }
                 let hit = mask & lowered;
                 if hit != 0 {
-                    scan.keep[at] = true;
+                    met.keep = true;
                     for bit in Bits(hit) {
-                        scan.drop[at] += self.floor_drop[(b << 6 | bit) as usize];
+                        met.drop += self.floor_drop[(b << 6 | bit) as usize];
                     }
                 }
             }
         }
-        found.retain(|&o| scan.keep[o as usize]);
+        found.retain(|&o| scan.met[o as usize].keep);
         found.sort_unstable();
-        let drops = found.iter().map(|&o| scan.drop[o as usize]).collect();
+        let drops = found.iter().map(|&o| scan.met[o as usize].drop).collect();
         (found, drops)
     }
 
