@@ -864,6 +864,7 @@ fn net_pass(
                                             cos_normal,
                                         ),
                                         None => {
+                                            // The normal test first, before the frame is built.
                                             let m = &input.metrics[h as usize];
                                             mine.normal.dot(m.normal) >= cos_normal
                                                 && rectangles_match(
