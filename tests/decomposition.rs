@@ -405,13 +405,16 @@ fn lazy_recosting_equals_eager() {
 
 /// The vertex index gives the dirty sets the BVH and prism path gives: the same operators applied,
 /// and the same numbers of exact evaluations, bounds and deferred bounds (so the same operators
-/// re-costed after every application), on a jittered torus, a CAD part and an open saddle.
+/// re-costed after every application), on a jittered torus, a CAD part, an open saddle and a
+/// capped cylinder (whose long strips make index rows long enough for the scan to split the
+/// candidates between two threads, where there are two).
 #[test]
 fn vertex_index_gives_the_bvh_dirty_sets() {
     let meshes = [
         shape(Shape::Torus, 18, 0.3),
         shape(Shape::CadPart, 6, 0.2),
         shape(Shape::Saddle, 14, 0.3),
+        shape(Shape::CappedCylinder, 24, 0.2),
     ];
     for mesh in meshes {
         let p = prepared(mesh, 15.0);

@@ -398,6 +398,32 @@ impl BlockIndex {
             .zip(self.masks[range].iter().copied())
     }
 
+    /// The sets meeting block `b` whose indices lie in `sets`, increasing, with their masks there.
+    #[inline]
+    pub fn row_within(
+        &self,
+        b: u32,
+        sets: std::ops::Range<u32>,
+    ) -> impl Iterator<Item = (u32, u64)> + '_ {
+        let (start, end) = (
+            self.start[b as usize] as usize,
+            self.start[b as usize + 1] as usize,
+        );
+        let row = &self.sets[start..end];
+        let from = start + row.partition_point(|&i| i < sets.start);
+        let to = start + row.partition_point(|&i| i < sets.end);
+        self.sets[from..to]
+            .iter()
+            .copied()
+            .zip(self.masks[from..to].iter().copied())
+    }
+
+    /// How many sets meet block `b`.
+    #[inline]
+    pub fn row_len(&self, b: u32) -> usize {
+        (self.start[b as usize + 1] - self.start[b as usize]) as usize
+    }
+
     /// Bytes held.
     pub fn bytes(&self) -> usize {
         4 * self.start.len() + 12 * self.sets.len()
@@ -615,6 +641,18 @@ mod tests {
                 })
                 .collect();
             assert_eq!(index.row(b).collect::<Vec<_>>(), want, "block {b}");
+        }
+        for b in 0..order.blocks() as u32 {
+            let all: Vec<(u32, u64)> = index.row(b).collect();
+            assert_eq!(index.row_len(b), all.len());
+            for ids in [0..5, 5..12, 3..4, 7..7] {
+                let want: Vec<(u32, u64)> = all
+                    .iter()
+                    .copied()
+                    .filter(|(i, _)| ids.contains(i))
+                    .collect();
+                assert_eq!(index.row_within(b, ids.clone()).collect::<Vec<_>>(), want);
+            }
         }
         let entries: usize = sets.iter().map(BlockSet::block_count).sum();
         assert!(BlockIndex::build(order.blocks(), sets.iter().map(Some), entries - 1).is_none());

@@ -521,6 +521,10 @@ impl RelocationChanges {
     }
 }
 
+/// Index entries of the touched blocks above which [`Greedy::dirty_from_index`] scans two halves
+/// of the candidates in parallel (a scan costs a few ns per entry, waking a thread some µs).
+const PARALLEL_SCAN_ENTRIES: usize = 4096;
+
 /// Per-candidate buffers of [`Greedy::dirty_from_index`], one record per candidate so that an
 /// index entry reads one place.
 #[derive(Clone, Debug, Default)]
@@ -2244,39 +2248,69 @@ impl Greedy {
         }
         blocks.sort_unstable();
         blocks.dedup();
-        let index = self.vertex_index.as_ref().expect("vertex index");
-        let scan = &mut self.scan;
+        let Greedy {
+            vertex_index,
+            scan,
+            touched,
+            lowered,
+            pure,
+            placed,
+            floor_drop,
+            ..
+        } = self;
+        let index = vertex_index.as_ref().expect("vertex index");
         scan.epoch += 1;
-        let mut found = Vec::new();
-        for b in blocks {
-            let (touched, lowered) = (self.touched.word(b), self.lowered.word(b));
-            for (o, mask) in index.row(b) {
-                if mask & touched == 0 {
-                    continue;
-                }
-                let met = &mut scan.met[o as usize];
-                if met.epoch != scan.epoch {
-                    *met = Met {
-                        epoch: scan.epoch,
-                        drop: 0.0,
-                        pure: keep_pure && self.pure[o as usize] && !self.placed[o as usize],
-                        keep: false,
-                    };
-                    found.push(o);
-                }
-                if !met.pure {
-                    met.keep = true;
-                    continue;
-                }
-                let hit = mask & lowered;
-                if hit != 0 {
-                    met.keep = true;
-                    for bit in Bits(hit) {
-                        met.drop += self.floor_drop[(b << 6 | bit) as usize];
+        let epoch = scan.epoch;
+        // The candidates of `ids` met in the touched blocks, first seen first; `met` holds their
+        // records (the record of candidate o at o − ids.start). Each candidate's drops are summed
+        // by one scan, in block and bit order, however the candidates are split.
+        let scan_ids = |ids: std::ops::Range<u32>, met: &mut [Met]| -> Vec<u32> {
+            let mut found = Vec::new();
+            for &b in &blocks {
+                let (touched, lowered) = (touched.word(b), lowered.word(b));
+                for (o, mask) in index.row_within(b, ids.clone()) {
+                    if mask & touched == 0 {
+                        continue;
+                    }
+                    let met = &mut met[(o - ids.start) as usize];
+                    if met.epoch != epoch {
+                        *met = Met {
+                            epoch,
+                            drop: 0.0,
+                            pure: keep_pure && pure[o as usize] && !placed[o as usize],
+                            keep: false,
+                        };
+                        found.push(o);
+                    }
+                    if !met.pure {
+                        met.keep = true;
+                        continue;
+                    }
+                    let hit = mask & lowered;
+                    if hit != 0 {
+                        met.keep = true;
+                        for bit in Bits(hit) {
+                            met.drop += floor_drop[(b << 6 | bit) as usize];
+                        }
                     }
                 }
             }
-        }
+            found
+        };
+        // Two halves of the candidates in parallel when the rows are long enough to pay for it
+        // (amo: about 24,000 entries per application).
+        let entries: usize = blocks.iter().map(|&b| index.row_len(b)).sum();
+        let count = scan.met.len() as u32;
+        let mut found = if entries >= PARALLEL_SCAN_ENTRIES && rayon::current_num_threads() > 1 {
+            let split = count / 2;
+            let (low, high) = scan.met.split_at_mut(split as usize);
+            let (mut found, rest) =
+                rayon::join(|| scan_ids(0..split, low), || scan_ids(split..count, high));
+            found.extend(rest);
+            found
+        } else {
+            scan_ids(0..count, &mut scan.met)
+        };
         found.retain(|&o| scan.met[o as usize].keep);
         found.sort_unstable();
         let drops = found.iter().map(|&o| scan.met[o as usize].drop).collect();
