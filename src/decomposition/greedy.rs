@@ -6,9 +6,10 @@
 //! the candidates covered by g: a pure function of (seed, g, t)). Each operator's cost is its exact
 //! energy change ΔE = ΔE_v + α·ΔE_f. The queue pops the cheapest operator (ties: delete, relocate,
 //! add, then ids); it is applied only if ΔE < −τ with τ = 10⁻⁹·max(1, E), else the run has
-//! converged. After an application the dirty set — every candidate whose V₂ bounds overlap the V₂
-//! bounds of the generators just removed or added (a BVH query), kept where its V₂ meets theirs —
-//! is re-costed before the next pop: toggles of dirty candidates, relocations from dirty placed
+//! converged. After an application the dirty set — every candidate whose V₂ meets V₂ of the
+//! generators just removed or added, read from an index of the V₂ sets by vertex block (or, where
+//! the sets do not all fit in memory, narrowed by a BVH query on their bounds first) — is
+//! re-costed before the next pop: toggles of dirty candidates, relocations from dirty placed
 //! generators, and relocations onto dirty targets through the reverse target → sources map. Any
 //! other operator's cost depends only on coverage and vertex coverage the application did not touch.
 //! Re-costing is exact (eager mode, the paper's semantics) or, by default, a lower bound that is
