@@ -490,6 +490,11 @@ impl RankBitmap {
         self.words[b as usize]
     }
 
+    /// The blocks holding a rank of the bitmap, each once, in the order they were first filled.
+    pub fn blocks(&self) -> &[u32] {
+        &self.used
+    }
+
     /// Empties the bitmap.
     pub fn clear(&mut self) {
         for &b in &self.used {
@@ -603,8 +608,12 @@ mod tests {
         assert!(!set.meets(&bitmap));
         bitmap.insert(order.rank(want[37]));
         assert!(set.meets(&bitmap));
+        let mut filled = vec![order.rank(0) >> 6, order.rank(want[37]) >> 6];
+        filled.dedup();
+        assert_eq!(bitmap.blocks(), &filled[..]);
         bitmap.clear();
         assert!(!set.meets(&bitmap));
+        assert!(bitmap.blocks().is_empty());
         // The builder is reusable.
         assert_eq!(builder.build(&order, &ids[..1]).len(), 1);
     }

@@ -583,10 +583,10 @@ impl MatchFrame {
     }
 }
 
-/// Whether rectangle `h` is within `tol` of rectangle `k` corner for corner (each corner of either
-/// within L∞ `tol`, in the other's metric, of some corner of the other) and their average normals
-/// are within `cos_normal` of each other.
-fn rectangles_match(k: &MatchFrame, h: &MatchFrame, tol: f64, cos_normal: f64) -> bool {
+/// Whether rectangle `h` is within `tol` of rectangle `k` corner for corner: each corner of either
+/// within L∞ `tol`, in the other's metric, of some corner of the other. (The ε-net also asks
+/// their average normals to be within its normal tolerance, tested first: [`net_pass`].)
+fn corners_match(k: &MatchFrame, h: &MatchFrame, tol: f64) -> bool {
     // Each corner of b near some corner of a. Corners run around both rectangles the same way
     // when their frames turn alike, so the search for corner i starts at the corner of a that
     // corner i − 1 found, advanced by one: the answer does not depend on the order tried.
@@ -600,7 +600,7 @@ fn rectangles_match(k: &MatchFrame, h: &MatchFrame, tol: f64, cos_normal: f64) -
                 .is_some()
         })
     };
-    k.normal.dot(h.normal) >= cos_normal && near(k, h) && near(h, k)
+    near(k, h) && near(h, k)
 }
 
 /// What [`Candidates::select_with`] keeps of each candidate:
@@ -855,25 +855,22 @@ fn net_pass(
                             .filter_map(|&r| {
                                 let h = order.facets.element(r);
                                 let free = h != f && free[h as usize] == u32::MAX;
+                                let normal = match frames {
+                                    Some(frames) => frames[r as usize].normal,
+                                    None => input.metrics[h as usize].normal,
+                                };
+                                // The normals first, before a frame is built.
                                 let matched = free
+                                    && mine.normal.dot(normal) >= cos_normal
                                     && match frames {
-                                        Some(frames) => rectangles_match(
-                                            &mine,
-                                            &frames[r as usize],
-                                            tol,
-                                            cos_normal,
-                                        ),
-                                        None => {
-                                            // The normal test first, before the frame is built.
-                                            let m = &input.metrics[h as usize];
-                                            mine.normal.dot(m.normal) >= cos_normal
-                                                && rectangles_match(
-                                                    &mine,
-                                                    &MatchFrame::new(m),
-                                                    tol,
-                                                    cos_normal,
-                                                )
+                                        Some(frames) => {
+                                            corners_match(&mine, &frames[r as usize], tol)
                                         }
+                                        None => corners_match(
+                                            &mine,
+                                            &MatchFrame::new(&input.metrics[h as usize]),
+                                            tol,
+                                        ),
                                     };
                                 matched.then_some(h)
                             })

@@ -2233,6 +2233,14 @@ impl Greedy {
         self.operators_of(&dirty, keep_pure.then_some(&drops[..]))
     }
 
+    /// Sets `touched` to the ranks of `vertices`.
+    fn mark_touched(&mut self, vertices: &[u32]) {
+        self.touched.clear();
+        for &w in vertices {
+            self.touched.insert(self.order.vertices.rank(w));
+        }
+    }
+
     /// The candidates [`Greedy::retain_touching`] would keep of the BVH's, read from the vertex
     /// index: those whose V₂ meets `vertices`, except that with `keep_pure` an unplaced candidate
     /// with pure keys is kept only where its V₂ meets the ranks whose ⌊w⌋ was lowered. Sorted, with
@@ -2240,15 +2248,9 @@ impl Greedy {
     /// `retain_touching` sums it: the blocks are scanned in increasing order, and the lowered
     /// ranks lie in touched blocks.
     fn dirty_from_index(&mut self, vertices: &[u32], keep_pure: bool) -> (Vec<u32>, Vec<f64>) {
-        self.touched.clear();
-        let mut blocks: Vec<u32> = Vec::with_capacity(vertices.len());
-        for &w in vertices {
-            let rank = self.order.vertices.rank(w);
-            self.touched.insert(rank);
-            blocks.push(rank >> 6);
-        }
+        self.mark_touched(vertices);
+        let mut blocks = self.touched.blocks().to_vec();
         blocks.sort_unstable();
-        blocks.dedup();
         let Greedy {
             vertex_index,
             scan,
@@ -2328,10 +2330,7 @@ impl Greedy {
         keep_pure: bool,
         dirty: &mut Vec<u32>,
     ) -> Vec<f64> {
-        self.touched.clear();
-        for &w in vertices {
-            self.touched.insert(self.order.vertices.rank(w));
-        }
+        self.mark_touched(vertices);
         let this = &*self;
         let meets: Vec<(bool, f64)> = dirty
             .par_chunks(32)
