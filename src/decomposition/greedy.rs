@@ -450,27 +450,40 @@ impl std::ops::Deref for SetsRef<'_> {
 /// `floor_sums[i]`, taken at `floor_stamps[i]`, is likewise the block's Σ ⌊w⌋ of
 /// [`Greedy::add_bound`]: ⌊w⌋ changes only where a block's stamp moves, so a bound reuses the
 /// sums of the blocks the applied operators left alone and equals a fresh walk bit for bit.
+///
+/// The four values of a block sit together ([`BlockSums`]): a bound reads them for every block of
+/// V₂, and mostly finds a floor sum still valid.
 #[derive(Clone, Debug)]
 struct AdditionSums {
-    stamps: Box<[u64]>,
-    sums: Box<[f64]>,
-    /// The vertex changes behind `sums`, one per vertex of V₂ in block order (allocated by the
-    /// second exact evaluation, empty before): a block whose stamp moved recomputes only its
-    /// vertices whose own stamp moved ([`Greedy::block_addition`]).
+    blocks: Box<[BlockSums]>,
+    /// The vertex changes behind the exact sums, one per vertex of V₂ in block order (allocated
+    /// by the second exact evaluation, empty before): a block whose stamp moved recomputes only
+    /// its vertices whose own stamp moved ([`Greedy::block_addition`]).
     changes: Box<[f64]>,
-    floor_stamps: Box<[u64]>,
-    floor_sums: Box<[f64]>,
+}
+
+/// One block's entry of [`AdditionSums`]: the exact sum of the vertex changes taken at `stamp`
+/// and the Σ ⌊w⌋ taken at `floor_stamp` (u64::MAX: never).
+#[derive(Clone, Copy, Debug)]
+struct BlockSums {
+    stamp: u64,
+    sum: f64,
+    floor_stamp: u64,
+    floor_sum: f64,
 }
 
 impl AdditionSums {
     /// Sums for `blocks` blocks, none valid yet.
     fn new(blocks: usize) -> Self {
+        let none = BlockSums {
+            stamp: u64::MAX,
+            sum: 0.0,
+            floor_stamp: u64::MAX,
+            floor_sum: 0.0,
+        };
         AdditionSums {
-            stamps: vec![u64::MAX; blocks].into(),
-            sums: vec![0.0; blocks].into(),
+            blocks: vec![none; blocks].into(),
             changes: Box::new([]),
-            floor_stamps: vec![u64::MAX; blocks].into(),
-            floor_sums: vec![0.0; blocks].into(),
         }
     }
 }
@@ -647,12 +660,12 @@ fn masked_sum(prefix: &[f64], mask: u64) -> f64 {
 /// each a difference of two of them: 32·(2·64 + 1)·u < 5·10⁻¹³.
 const PREFIX_ROUNDING: f64 = 1e-12;
 
-/// ⌊w⌋ of the state without a generator g being removed, for the relocation bounds of g: the prefix
-/// sums ([`prefix_sums`]) of each block of V₂(g) (the current ⌊w⌋ at its ranks outside V₂(g)),
-/// and the largest |P[64]| among them.
+/// Where the relocation bounds of a generator g being removed read ⌊w⌋ of the state without g:
+/// for each block of V₂(g), by block number, its position in g's [`FloorsWithout`] prefix sums
+/// (other entries are stale), and the largest |P[64]| among those blocks.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct WithoutFloors {
-    prefix: Vec<f64>,
+    position: Vec<u32>,
     scale: f64,
 }
 
@@ -663,6 +676,8 @@ pub(crate) struct WithoutFloors {
 struct Without<'a> {
     ranks: &'a RankBitmap,
     floors: &'a WithoutFloors,
+    /// The prefix sums of [`FloorsWithout`], [`PREFIX`] per block of V₂(g).
+    prefix: &'a [f64],
     exact: Option<&'a RelocationChanges>,
     delta: &'a [f64],
 }
@@ -1529,9 +1544,9 @@ impl Greedy {
         // vertex changes of first evaluations against 2.4M of later ones), and keeping theirs would
         // cost memory for nothing. The second evaluation starts over, with the same bits.
         let n = a.vertices.len();
-        if sums.changes.len() != n && sums.stamps.iter().any(|&s| s != u64::MAX) {
+        if sums.changes.len() != n && sums.blocks.iter().any(|e| e.stamp != u64::MAX) {
             sums.changes = vec![0.0; n].into();
-            sums.stamps.fill(u64::MAX);
+            sums.blocks.iter_mut().for_each(|e| e.stamp = u64::MAX);
         }
         let kept = sums.changes.len() == n;
         let mut total = 0.0;
@@ -1539,17 +1554,18 @@ impl Greedy {
         for (i, (b, mask)) in a.vertices.blocks().enumerate() {
             let len = mask.count_ones() as usize;
             let stamp = self.block_stamp[b as usize];
-            if sums.stamps[i] != stamp {
-                sums.sums[i] = if kept {
+            let old = sums.blocks[i].stamp;
+            if old != stamp {
+                sums.blocks[i].sum = if kept {
                     let changes = &mut sums.changes[at..at + len];
-                    self.block_addition(a, b, mask, sums.stamps[i], changes)
+                    self.block_addition(a, b, mask, old, changes)
                 } else {
                     self.block_addition_walk(a, b, mask)
                 };
-                sums.stamps[i] = stamp;
+                sums.blocks[i].stamp = stamp;
             }
             at += len;
-            total += sums.sums[i];
+            total += sums.blocks[i].sum;
         }
         total
     }
@@ -1654,8 +1670,8 @@ impl Greedy {
     /// where they are still valid, and otherwise its own Σ ⌊w⌋ of a block from an earlier bound
     /// where that block's stamp has not moved (on amo 92% of the block sums are reused so), and
     /// whether any exact block sum was used. `removed` serves relocations: blocks meeting the V₂
-    /// ranks of the generator being removed always sum ⌊w⌋ of the state without it, from the
-    /// [`WithoutFloors`]. Other blocks are in the current state and read ⌊w⌋ by rank from
+    /// ranks of the generator being removed always sum ⌊w⌋ of the state without it, from its
+    /// [`FloorsWithout`] (found through [`WithoutFloors`]). Other blocks are in the current state and read ⌊w⌋ by rank from
     /// `add_floor`.
     fn addition_floor_sum(
         &self,
@@ -1668,18 +1684,36 @@ impl Greedy {
         let mut total = 0.0;
         let mut rounding = 0.0;
         let mut used_exact = false;
+        let Some(removed) = removed else {
+            // The plain bound, the same sums as the loop below takes without a removed generator.
+            for (e, (b, mask)) in s.blocks.iter_mut().zip(sets.vertices.blocks()) {
+                let stamp = self.block_stamp[b as usize];
+                if e.stamp == stamp {
+                    total += e.sum;
+                    used_exact = true;
+                    continue;
+                }
+                if e.floor_stamp != stamp {
+                    e.floor_sum = masked_sum(&self.add_floor_prefix[b as usize * PREFIX..], mask);
+                    e.floor_stamp = stamp;
+                }
+                total += e.floor_sum;
+                rounding += PREFIX_ROUNDING * self.floor_scale;
+            }
+            return (total - rounding, used_exact);
+        };
         let mut at = 0;
         for (i, (b, mask)) in sets.vertices.blocks().enumerate() {
             let start = at;
             at += mask.count_ones() as usize;
-            if let Some(Without {
+            let Without {
                 ranks,
                 floors: without,
+                prefix,
                 exact,
                 delta,
-            }) = removed
-                && ranks.word(b) & mask != 0
-            {
+            } = removed;
+            if ranks.word(b) & mask != 0 {
                 if let Some(exact) = exact
                     && exact.stamps[i] == self.block_stamp[b as usize]
                 {
@@ -1697,22 +1731,23 @@ impl Greedy {
                     used_exact = true;
                     continue;
                 }
-                let at = b as usize * PREFIX;
-                total += masked_sum(&without.prefix[at..], mask);
+                let at = without.position[b as usize] as usize * PREFIX;
+                total += masked_sum(&prefix[at..], mask);
                 rounding += PREFIX_ROUNDING * without.scale;
                 continue;
             }
             let stamp = self.block_stamp[b as usize];
-            if s.stamps[i] == stamp {
-                total += s.sums[i];
+            let e = &mut s.blocks[i];
+            if e.stamp == stamp {
+                total += e.sum;
                 used_exact = true;
                 continue;
             }
-            if s.floor_stamps[i] != stamp {
-                s.floor_sums[i] = masked_sum(&self.add_floor_prefix[b as usize * PREFIX..], mask);
-                s.floor_stamps[i] = stamp;
+            if e.floor_stamp != stamp {
+                e.floor_sum = masked_sum(&self.add_floor_prefix[b as usize * PREFIX..], mask);
+                e.floor_stamp = stamp;
             }
-            total += s.floor_sums[i];
+            total += e.floor_sum;
             rounding += PREFIX_ROUNDING * self.floor_scale;
         }
         (total - rounding, used_exact)
@@ -1816,7 +1851,7 @@ impl Greedy {
         // blocks whose stamp moved since g's last relocation bounds ([`FloorsWithout`]).
         let mut without = std::mem::take(&mut scratch.without_floors);
         let nv = self.add_floor.len();
-        without.prefix.resize(nv.div_ceil(64) * PREFIX, 0.0);
+        without.position.resize(nv.div_ceil(64), 0);
         without.scale = 0.0;
         let mut slot = self.deletion_changes.0[g as usize]
             .lock()
@@ -1848,11 +1883,10 @@ impl Greedy {
                 kept.scale[i] = prefix_sums(&run[..end - base], own);
                 kept.stamps[i] = stamp;
             }
-            let at = b as usize * PREFIX;
-            without.prefix[at..at + PREFIX].copy_from_slice(own);
+            without.position[b as usize] = i as u32;
             without.scale = without.scale.max(kept.scale[i]);
         }
-        drop(slot);
+        let kept = &*kept;
         let alpha = self.params.energy.alpha;
         let bounds = targets
             .iter()
@@ -1878,6 +1912,7 @@ impl Greedy {
                     Some(Without {
                         ranks: &removed_ranks,
                         floors: &without,
+                        prefix: &kept.prefix,
                         exact,
                         delta: &scratch.delta,
                     }),
@@ -1888,6 +1923,7 @@ impl Greedy {
                 )
             })
             .collect();
+        drop(slot);
         scratch.removed_ranks = removed_ranks;
         scratch.without_floors = without;
         (deletion, bounds)

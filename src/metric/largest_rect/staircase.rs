@@ -110,14 +110,13 @@ impl Band {
     }
 }
 
-/// A segment `a b` in the rotated frame, with the parameters `t` along it at which it strictly
-/// crosses the vertical axis (`tx`) and the horizontal axis (`ty`).
+/// A segment `a b` in the rotated frame, with whether it strictly crosses the vertical axis
+/// (`x = 0`) and the horizontal one.
 #[derive(Clone, Copy, Debug)]
 struct Rotated {
     a: DVec2,
     b: DVec2,
-    tx: Option<f64>,
-    ty: Option<f64>,
+    crosses: [bool; 2],
 }
 
 /// The best rectangle found in the rotated frame.
@@ -177,19 +176,22 @@ pub(crate) fn best_at(
         let a = DVec2::new(cos * s.a.x + sin * s.a.y, cos * s.a.y - sin * s.a.x);
         let b = DVec2::new(cos * s.b.x + sin * s.b.y, cos * s.b.y - sin * s.b.x);
         let d = b - a;
-        let tx = crosses(a.x, b.x).then(|| a.x / (a.x - b.x));
-        let ty = crosses(a.y, b.y).then(|| a.y / (a.y - b.y));
-        let through_q = match tx {
-            Some(t) => !extend(a.y + d.y * t, a.y + d.y * t, &mut y_top, &mut y_bot),
-            None => !touch(a.x, b.x, a.y, b.y, &mut y_top, &mut y_bot),
-        } || match ty {
-            Some(t) => !extend(a.x + d.x * t, a.x + d.x * t, &mut x_right, &mut x_left),
-            None => !touch(a.y, b.y, a.x, b.x, &mut x_right, &mut x_left),
+        let crosses = [crosses(a.x, b.x), crosses(a.y, b.y)];
+        let through_q = if crosses[0] {
+            let y = a.y + d.y * crossing(a.x, b.x);
+            !extend(y, y, &mut y_top, &mut y_bot)
+        } else {
+            !touch(a.x, b.x, a.y, b.y, &mut y_top, &mut y_bot)
+        } || if crosses[1] {
+            let x = a.x + d.x * crossing(a.y, b.y);
+            !extend(x, x, &mut x_right, &mut x_left)
+        } else {
+            !touch(a.y, b.y, a.x, b.x, &mut x_right, &mut x_left)
         };
         if through_q {
             return None; // no rectangle of positive area has q on both sides of the segment
         }
-        ws.rotated.push(Rotated { a, b, tx, ty });
+        ws.rotated.push(Rotated { a, b, crosses });
     }
     let bound = (y_top - y_bot) * (x_right - x_left);
     if !bound.is_finite() || bound < at_least {
@@ -209,13 +211,15 @@ pub(crate) fn best_at(
         heights,
     };
     quadrants.clear();
-    for &Rotated { a, b, tx, ty } in &ws.rotated {
+    for &Rotated { a, b, crosses } in &ws.rotated {
         if beyond(a, b, [x_left, x_right, y_bot, y_top]) {
             continue;
         }
         let d = b - a;
         let on_x = |t: f64| DVec2::new(0.0, a.y + d.y * t);
         let on_y = |t: f64| DVec2::new(a.x + d.x * t, 0.0);
+        let tx = crosses[0].then(|| crossing(a.x, b.x));
+        let ty = crosses[1].then(|| crossing(a.y, b.y));
         match (tx, ty) {
             (None, None) => quadrants.add(a, b),
             (Some(t), None) => {
@@ -274,6 +278,11 @@ pub(crate) fn best_at(
 
     // Step 5: pruned search over band pairs.
     maximise(&ws.up, &ws.down, at_least)
+}
+
+/// The parameter along a segment with end coordinates `u0`, `u1` at which it crosses `u = 0`.
+fn crossing(u0: f64, u1: f64) -> f64 {
+    u0 / (u0 - u1)
 }
 
 /// Whether a segment with end coordinates `u0`, `u1` has points strictly on both sides of `u = 0`.
