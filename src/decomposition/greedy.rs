@@ -1681,6 +1681,7 @@ impl Greedy {
     ) -> (f64, bool) {
         let mut slot = self.addition_sums.0[o as usize].lock().expect("sum cache");
         let s = slot.get_or_insert_with(|| AdditionSums::new(sets.vertices.block_count()));
+        debug_assert_eq!(s.blocks.len(), sets.vertices.block_count());
         let mut total = 0.0;
         let mut rounding = 0.0;
         let mut used_exact = false;
