@@ -805,8 +805,8 @@ fn flood_rest<T>(
 /// Speculatively in parallel, chunk by chunk: the covering flood of every facet of the chunk not
 /// represented when the chunk starts, with the facets of its C whose rectangles match (a property
 /// of the two metrics alone); then, in order, exactly the sequential rule. A facet represented by
-/// an earlier one of its own chunk wastes its flood, which is rare as the area order scatters
-/// consecutive facets over the surface.
+/// an earlier one of its own chunk wastes its flood (the area order scatters consecutive facets
+/// over the surface, but not enough to make that rare: small chunks keep it down).
 fn net_pass(
     input: &DecompositionInput<'_>,
     order: &MeshOrder,
@@ -834,12 +834,16 @@ fn net_pass(
             .collect()
     });
     let frames = frames.as_deref();
-    const CHUNK: usize = 512;
+    // A facet represented by an earlier one of its own chunk wastes its flood: on amo 9,000 of
+    // 37,104 floods with chunks of 512 facets, 4,251 of 32,356 with 128 (parts of 16 keep both
+    // threads busy). The result does not depend on the chunks.
+    const CHUNK: usize = 128;
+    const PART: usize = 16;
     let pool = std::sync::Mutex::new(Vec::new());
     for chunk in facets.chunks(CHUNK) {
         let free = &*represented;
         let floods: Vec<(u32, Vec<u32>, Vec<u32>)> = chunk
-            .par_chunks(64)
+            .par_chunks(PART)
             .flat_map_iter(|part| {
                 let taken = pool.lock().expect("scratch pool").pop();
                 let (mut scratch, mut cov) =
