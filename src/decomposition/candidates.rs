@@ -834,16 +834,15 @@ fn net_pass(
             .collect()
     });
     let frames = frames.as_deref();
-    // A facet represented by an earlier one of its own chunk wastes its flood: on amo 9,000 of
-    // 37,104 floods with chunks of 512 facets, 4,251 of 32,356 with 128 (parts of 16 keep both
-    // threads busy). The result does not depend on the chunks.
-    const CHUNK: usize = 128;
-    const PART: usize = 16;
     let pool = std::sync::Mutex::new(Vec::new());
-    for chunk in facets.chunks(CHUNK) {
+    let mut start = 0;
+    while start < facets.len() {
+        let chunk = &facets[start..net_chunk_end(input, &facets, start, represented)];
+        start += chunk.len();
         let free = &*represented;
+        let part = chunk.len().div_ceil(8);
         let floods: Vec<(u32, Vec<u32>, Vec<u32>)> = chunk
-            .par_chunks(PART)
+            .par_chunks(part)
             .flat_map_iter(|part| {
                 let taken = pool.lock().expect("scratch pool").pop();
                 let (mut scratch, mut cov) =
@@ -902,6 +901,43 @@ fn net_pass(
         }
     }
     (kept, covering)
+}
+
+/// The end of the [`net_pass`] chunk that starts at `start` in `facets`: the facets up to the
+/// first where the free ones' estimated covering sizes (rectangle area over facet area) reach 2%
+/// of the mesh's facets, at most 512.
+///
+/// A facet that an earlier one of its own chunk represents wastes its flood. Two free facets of a
+/// chunk of k conflict with a probability of at least |C|/N (more, as facets of similar area are
+/// often neighbours), so the floods wasted grow as k²|C| against the k|C| of the chunk's work:
+/// a budget on the volume k|C| gives the first facets, with the largest rectangles, chunks of a
+/// few facets and the last ones chunks of dozens. On amo, with chunks of 512 facets 9,000 of the
+/// 37,104 floods were wasted; with 128, 4,251 of 32,356 (6.5M of their 16.7M facets); with these
+/// budgets, 3,021 of 31,126 (0.55M of 10.8M facets; a budget of 0.1 wastes 2.2M, of 0.01 0.33M,
+/// in more chunks). The result does not depend on the chunks.
+fn net_chunk_end(
+    input: &DecompositionInput<'_>,
+    facets: &[u32],
+    start: usize,
+    represented: &[u32],
+) -> usize {
+    const MAX_CHUNK: usize = 512;
+    let budget = 0.02 * input.geometry.len() as f64;
+    let mut volume = 0.0;
+    let mut end = start;
+    while end < facets.len() && end - start < MAX_CHUNK && (end == start || volume < budget) {
+        let f = facets[end] as usize;
+        if represented[f] == u32::MAX {
+            let area = input.geometry[f].area;
+            volume += if area > 0.0 {
+                (input.metrics[f].area() / area).max(1.0)
+            } else {
+                1.0
+            };
+        }
+        end += 1;
+    }
+    end
 }
 
 /// The construction floods of an ε-net's kept candidates (generator facets), in parallel, in
