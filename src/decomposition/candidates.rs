@@ -805,8 +805,7 @@ fn flood_rest<T>(
 /// Speculatively in parallel, chunk by chunk: the covering flood of every facet of the chunk not
 /// represented when the chunk starts, with the facets of its C whose rectangles match (a property
 /// of the two metrics alone); then, in order, exactly the sequential rule. A facet represented by
-/// an earlier one of its own chunk wastes its flood (the area order scatters consecutive facets
-/// over the surface, but not enough to make that rare: small chunks keep it down).
+/// an earlier one of its own chunk wastes its flood, which [`net_chunk_end`] keeps rare.
 fn net_pass(
     input: &DecompositionInput<'_>,
     order: &MeshOrder,
@@ -840,9 +839,9 @@ fn net_pass(
         let chunk = &facets[start..net_chunk_end(input, &facets, start, represented)];
         start += chunk.len();
         let free = &*represented;
-        let part = chunk.len().div_ceil(8);
+        let part_len = chunk.len().div_ceil(8);
         let floods: Vec<(u32, Vec<u32>, Vec<u32>)> = chunk
-            .par_chunks(part)
+            .par_chunks(part_len)
             .flat_map_iter(|part| {
                 let taken = pool.lock().expect("scratch pool").pop();
                 let (mut scratch, mut cov) =

@@ -443,11 +443,11 @@ impl std::ops::Deref for SetsRef<'_> {
     }
 }
 
-/// ΔE_f of a candidate's addition split over the blocks of its V₂: `sums[i]` is the sum of the
-/// vertex changes over the vertices of V₂ in its i-th block, computed when that block's stamp was
-/// `stamps[i]`. A vertex's change depends only on its own state and the candidate, so while the
-/// block's stamp is unchanged the sum is what a fresh evaluation would compute, bit for bit.
-/// `floor_sums[i]`, taken at `floor_stamps[i]`, is likewise the block's Σ ⌊w⌋ of
+/// ΔE_f of a candidate's addition split over the blocks of its V₂: `blocks[i].sum` is the sum of
+/// the vertex changes over the vertices of V₂ in its i-th block, computed when that block's stamp
+/// was `blocks[i].stamp`. A vertex's change depends only on its own state and the candidate, so
+/// while the block's stamp is unchanged the sum is what a fresh evaluation would compute, bit for
+/// bit. `blocks[i].floor_sum`, taken at `blocks[i].floor_stamp`, is likewise the block's Σ ⌊w⌋ of
 /// [`Greedy::add_bound`]: ⌊w⌋ changes only where a block's stamp moves, so a bound reuses the
 /// sums of the blocks the applied operators left alone and equals a fresh walk bit for bit.
 ///
@@ -1689,8 +1689,8 @@ impl Greedy {
     /// where that block's stamp has not moved (on amo 92% of the block sums are reused so), and
     /// whether any exact block sum was used. `removed` serves relocations: blocks meeting the V₂
     /// ranks of the generator being removed always sum ⌊w⌋ of the state without it, from its
-    /// [`FloorsWithout`] (found through [`WithoutFloors`]). Other blocks are in the current state and read ⌊w⌋ by rank from
-    /// `add_floor`.
+    /// [`FloorsWithout`] (found through [`WithoutFloors`]). Other blocks are in the current state
+    /// and read ⌊w⌋ by rank from `add_floor`.
     fn addition_floor_sum(
         &self,
         o: u32,
