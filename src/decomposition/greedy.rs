@@ -472,24 +472,6 @@ struct BlockSums {
     floor_sum: f64,
 }
 
-impl BlockSums {
-    /// This block's term of an addition bound, for block `b` of V₂ with `mask`: the exact sum
-    /// while its stamp holds (`true`), else Σ ⌊w⌋, recomputed from the prefix sums if the block's
-    /// stamp moved since it was taken.
-    #[inline]
-    fn term(&mut self, greedy: &Greedy, b: u32, mask: u64) -> (f64, bool) {
-        let stamp = greedy.block_stamp[b as usize];
-        if self.stamp == stamp {
-            return (self.sum, true);
-        }
-        if self.floor_stamp != stamp {
-            self.floor_sum = masked_sum(&greedy.add_floor_prefix[b as usize * PREFIX..], mask);
-            self.floor_stamp = stamp;
-        }
-        (self.floor_sum, false)
-    }
-}
-
 impl AdditionSums {
     /// Sums for `blocks` blocks, none valid yet.
     fn new(blocks: usize) -> Self {
@@ -1704,15 +1686,22 @@ impl Greedy {
         let mut rounding = 0.0;
         let mut used_exact = false;
         let Some(removed) = removed else {
-            // The plain bound, the same sums as the loop below takes without a removed generator.
+            // The plain bound, the same sums as the loop below takes without a removed generator,
+            // in a loop of its own: one helper serving both costs this one 17% more instructions
+            // (rocker-arm decomposition bench: 0.92 → 1.08 G in this function).
             for (e, (b, mask)) in s.blocks.iter_mut().zip(sets.vertices.blocks()) {
-                let (term, exact) = e.term(self, b, mask);
-                total += term;
-                if exact {
+                let stamp = self.block_stamp[b as usize];
+                if e.stamp == stamp {
+                    total += e.sum;
                     used_exact = true;
-                } else {
-                    rounding += PREFIX_ROUNDING * self.floor_scale;
+                    continue;
                 }
+                if e.floor_stamp != stamp {
+                    e.floor_sum = masked_sum(&self.add_floor_prefix[b as usize * PREFIX..], mask);
+                    e.floor_stamp = stamp;
+                }
+                total += e.floor_sum;
+                rounding += PREFIX_ROUNDING * self.floor_scale;
             }
             return (total - rounding, used_exact);
         };
@@ -1750,13 +1739,19 @@ impl Greedy {
                 rounding += PREFIX_ROUNDING * without.scale;
                 continue;
             }
-            let (term, exact) = s.blocks[i].term(self, b, mask);
-            total += term;
-            if exact {
+            let stamp = self.block_stamp[b as usize];
+            let e = &mut s.blocks[i];
+            if e.stamp == stamp {
+                total += e.sum;
                 used_exact = true;
-            } else {
-                rounding += PREFIX_ROUNDING * self.floor_scale;
+                continue;
             }
+            if e.floor_stamp != stamp {
+                e.floor_sum = masked_sum(&self.add_floor_prefix[b as usize * PREFIX..], mask);
+                e.floor_stamp = stamp;
+            }
+            total += e.floor_sum;
+            rounding += PREFIX_ROUNDING * self.floor_scale;
         }
         (total - rounding, used_exact)
     }
