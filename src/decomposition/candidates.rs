@@ -857,13 +857,14 @@ fn net_pass(
                             .filter_map(|&r| {
                                 let h = order.facets.element(r);
                                 let free = h != f && free[h as usize] == u32::MAX;
-                                let normal = match frames {
+                                let normal = || match frames {
                                     Some(frames) => frames[r as usize].normal,
                                     None => input.metrics[h as usize].normal,
                                 };
-                                // The normals first, before a frame is built.
+                                // The normals first, before a frame is built, and only for free
+                                // facets.
                                 let matched = free
-                                    && mine.normal.dot(normal) >= cos_normal
+                                    && mine.normal.dot(normal()) >= cos_normal
                                     && match frames {
                                         Some(frames) => {
                                             corners_match(&mine, &frames[r as usize], tol)
