@@ -111,15 +111,30 @@ impl OrientedRect {
     }
 }
 
+/// `x.rem_euclid(π/2)` bit for bit, without the library remainder on `(−π/2, π)`, where the search
+/// takes its angles: on `[0, π/2)` it is `x`; on `[π/2, π)` it is `x − π/2`, which is exact
+/// (Sterbenz), as the remainder is; on `(−π/2, 0)` `rem_euclid` itself returns the rounded `x + π/2`.
+fn rem_quarter_turn(x: f64) -> f64 {
+    if (0.0..FRAC_PI_2).contains(&x) {
+        x
+    } else if (FRAC_PI_2..2.0 * FRAC_PI_2).contains(&x) {
+        x - FRAC_PI_2
+    } else if x < 0.0 && x > -FRAC_PI_2 {
+        x + FRAC_PI_2
+    } else {
+        x.rem_euclid(FRAC_PI_2)
+    }
+}
+
 /// Normalises an angle to `[0, π/2)`, the range in which rectangle orientations are distinct.
 fn normalise(theta: f64) -> f64 {
-    let t = theta.rem_euclid(FRAC_PI_2);
+    let t = rem_quarter_turn(theta);
     if t < FRAC_PI_2 { t } else { 0.0 }
 }
 
 /// Angular distance between two orientations modulo π/2.
 fn orientation_gap(a: f64, b: f64) -> f64 {
-    let d = (a - b).rem_euclid(FRAC_PI_2);
+    let d = rem_quarter_turn(a - b);
     d.min(FRAC_PI_2 - d)
 }
 
@@ -428,4 +443,54 @@ fn principal_axis(rel: &[Segment2]) -> Option<f64> {
     };
     let theta = 0.5 * (2.0 * cxy).atan2(cxx - cyy);
     theta.is_finite().then_some(theta)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::Rng;
+    use std::f64::consts::PI;
+
+    /// The fast remainder equals the library's bit for bit, on the search's range and beyond,
+    /// including the ends of its fast intervals, signed zeros and values next to them.
+    #[test]
+    fn rem_quarter_turn_is_rem_euclid() {
+        let mut values = vec![
+            0.0,
+            -0.0,
+            f64::NAN,
+            f64::INFINITY,
+            -f64::INFINITY,
+            1e-300,
+            -1e-300,
+        ];
+        for edge in [
+            0.0,
+            FRAC_PI_2,
+            -FRAC_PI_2,
+            PI,
+            -PI,
+            2.0 * PI,
+            3.0 * FRAC_PI_2,
+        ] {
+            let mut up = edge;
+            let mut down = edge;
+            for _ in 0..4 {
+                values.extend([up, down]);
+                up = up.next_up();
+                down = down.next_down();
+            }
+        }
+        let mut rng = Rng::new(11);
+        for _ in 0..100_000 {
+            values.push((rng.next_f64() - 0.5) * 4.0 * PI);
+        }
+        for x in values {
+            assert_eq!(
+                rem_quarter_turn(x).to_bits(),
+                x.rem_euclid(FRAC_PI_2).to_bits(),
+                "{x:e}"
+            );
+        }
+    }
 }

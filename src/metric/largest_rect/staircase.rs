@@ -176,17 +176,18 @@ pub(crate) fn best_at(
         let a = DVec2::new(cos * s.a.x + sin * s.a.y, cos * s.a.y - sin * s.a.x);
         let b = DVec2::new(cos * s.b.x + sin * s.b.y, cos * s.b.y - sin * s.b.x);
         let d = b - a;
-        let crosses = [crosses(a.x, b.x), crosses(a.y, b.y)];
+        let (ax, ay) = (a.x * b.x, a.y * b.y);
+        let crosses = [crosses(ax, a.x, b.x), crosses(ay, a.y, b.y)];
         let through_q = if crosses[0] {
             let y = a.y + d.y * crossing(a.x, b.x);
             !extend(y, y, &mut y_top, &mut y_bot)
         } else {
-            !touch(a.x, b.x, a.y, b.y, &mut y_top, &mut y_bot)
+            !(ax > 0.0 || touch(a.x, b.x, a.y, b.y, &mut y_top, &mut y_bot))
         } || if crosses[1] {
             let x = a.x + d.x * crossing(a.y, b.y);
             !extend(x, x, &mut x_right, &mut x_left)
         } else {
-            !touch(a.y, b.y, a.x, b.x, &mut x_right, &mut x_left)
+            !(ay > 0.0 || touch(a.y, b.y, a.x, b.x, &mut x_right, &mut x_left))
         };
         if through_q {
             return None; // no rectangle of positive area has q on both sides of the segment
@@ -285,9 +286,15 @@ fn crossing(u0: f64, u1: f64) -> f64 {
     u0 / (u0 - u1)
 }
 
-/// Whether a segment with end coordinates `u0`, `u1` has points strictly on both sides of `u = 0`.
-fn crosses(u0: f64, u1: f64) -> bool {
-    (u0 < 0.0 && u1 > 0.0) || (u0 > 0.0 && u1 < 0.0)
+/// Whether a segment with end coordinates `u0`, `u1` (and `product = u0·u1`) has points strictly
+/// on both sides of `u = 0`. The product's sign decides whenever it is not zero (a negative
+/// product has nonzero factors of opposite signs, a positive one nonzero factors of one sign); a
+/// zero product (an end on the axis, or an underflow) falls back to the comparisons, and a NaN one
+/// (an infinite end times zero) never crosses. A positive product also tells that no end is on the
+/// axis, so [`touch`] has nothing to do.
+#[inline]
+fn crosses(product: f64, u0: f64, u1: f64) -> bool {
+    product < 0.0 || (product == 0.0 && ((u0 < 0.0 && u1 > 0.0) || (u0 > 0.0 && u1 < 0.0)))
 }
 
 /// Whether the rotated segment `a b` lies wholly beyond one side of the box
@@ -718,4 +725,41 @@ fn line_search(u: &Band, d: &Band, p: [f64; 2], r: [f64; 2], best: &mut Best) {
     }
     let [y, t] = at(1.0);
     best.offer(u, d, y, t);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The product test classifies like the comparisons it replaces, and a positive product
+    /// means that no end is on the axis, on signed zeros, tiny (underflowing) and huge values,
+    /// infinities and NaN.
+    #[test]
+    fn crosses_agrees_with_the_comparisons() {
+        let values = [
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            1e-200,
+            -1e-200,
+            1e200,
+            -1e200,
+            f64::MIN_POSITIVE,
+            -f64::MIN_POSITIVE,
+            f64::INFINITY,
+            -f64::INFINITY,
+            f64::NAN,
+        ];
+        for u0 in values {
+            for u1 in values {
+                let product = u0 * u1;
+                let expected = (u0 < 0.0 && u1 > 0.0) || (u0 > 0.0 && u1 < 0.0);
+                assert_eq!(crosses(product, u0, u1), expected, "{u0:e} {u1:e}");
+                if product > 0.0 {
+                    assert!(u0 != 0.0 && u1 != 0.0, "{u0:e} {u1:e}");
+                }
+            }
+        }
+    }
 }
