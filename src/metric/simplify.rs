@@ -75,13 +75,22 @@ pub fn simplify_loop(points: &[DVec2], q: DVec2, tolerance: f64) -> Vec<DVec2> {
     // Kept vertices as indices into `loop_points`; index n stands for vertex 0 closing the loop.
     let mut kept: Vec<usize> = (0..n).collect();
     let mut next = Vec::with_capacity(n);
+    // failed[a]: the end of the chord from a that failed last. A chord's validity depends only on
+    // its ends (it is checked against the original vertices), so a later pass that would try the
+    // same chord again knows the answer.
+    let mut failed = vec![usize::MAX; n];
     loop {
         next.clear();
         next.push(0);
         let mut i = 0;
         while i < kept.len() {
             let mut j = i + 1;
-            while j < kept.len() && chords.valid(kept[i], index_at(&kept, j + 1, n)) {
+            while j < kept.len() {
+                let (a, b) = (kept[i], index_at(&kept, j + 1, n));
+                if failed[a] == b || !chords.valid(a, b) {
+                    failed[a] = b;
+                    break;
+                }
                 j += 1;
             }
             if j < kept.len() {
