@@ -365,13 +365,13 @@ impl Quadrants<'_> {
         // Off both axes (the usual case) the piece has one quadrant; on an axis, or NaN (which
         // the comparisons below keep out of every quadrant), the general test decides.
         if level.abs() > 0.0 && side.abs() > 0.0 {
-            let k = match (level > 0.0, side > 0.0) {
-                (true, false) => 0,
-                (true, true) => 1,
-                (false, false) => 2,
-                (false, true) => 3,
-            };
-            self.file(k, p, r);
+            // One copy of `file` per quadrant, so that its signs are constants.
+            match (level > 0.0, side > 0.0) {
+                (true, false) => self.file::<0>(p, r),
+                (true, true) => self.file::<1>(p, r),
+                (false, false) => self.file::<2>(p, r),
+                (false, true) => self.file::<3>(p, r),
+            }
             return;
         }
         let quadrants = [
@@ -380,19 +380,26 @@ impl Quadrants<'_> {
             level <= 0.0 && side <= 0.0,
             level <= 0.0 && side >= 0.0,
         ];
-        for (k, keep) in quadrants.into_iter().enumerate() {
-            if keep {
-                self.file(k, p, r);
-            }
+        if quadrants[0] {
+            self.file::<0>(p, r);
+        }
+        if quadrants[1] {
+            self.file::<1>(p, r);
+        }
+        if quadrants[2] {
+            self.file::<2>(p, r);
+        }
+        if quadrants[3] {
+            self.file::<3>(p, r);
         }
     }
 
-    /// Files the piece `p r` into quadrant `k` (see [`Quadrants::add`]).
+    /// Files the piece `p r` into quadrant `K` (see [`Quadrants::add`]).
     #[inline]
-    fn file(&mut self, k: usize, p: DVec2, r: DVec2) {
+    fn file<const K: usize>(&mut self, p: DVec2, r: DVec2) {
         let (hs, gs) = (
-            if k < 2 { 1.0 } else { -1.0 },
-            if k.is_multiple_of(2) { 1.0 } else { -1.0 },
+            if K < 2 { 1.0 } else { -1.0 },
+            if K.is_multiple_of(2) { 1.0 } else { -1.0 },
         );
         // Rounding may leave an end a hair across an axis: clamp into the quadrant.
         let (hp, gp) = ((hs * p.y).max(0.0), (gs * p.x).min(0.0));
@@ -402,7 +409,7 @@ impl Quadrants<'_> {
         } else {
             (hr, gr, hp, gp)
         };
-        let (base, height) = (self.bases[k], self.heights[k]);
+        let (base, height) = (self.bases[K], self.heights[K]);
         if lo >= height || g_lo.max(g_hi) <= base {
             return;
         }
@@ -412,7 +419,7 @@ impl Quadrants<'_> {
             let g = g_lo.max(g_hi);
             (g_lo, g_hi) = (g, g);
         }
-        self.pieces[k].push(Piece { lo, hi, g_lo, g_hi });
+        self.pieces[K].push(Piece { lo, hi, g_lo, g_hi });
     }
 }
 
