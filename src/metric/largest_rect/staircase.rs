@@ -176,19 +176,23 @@ pub(crate) fn best_at(
         let a = DVec2::new(cos * s.a.x + sin * s.a.y, cos * s.a.y - sin * s.a.x);
         let b = DVec2::new(cos * s.b.x + sin * s.b.y, cos * s.b.y - sin * s.b.x);
         let d = b - a;
-        let (ax, ay) = (a.x * b.x, a.y * b.y);
-        let crosses = [crosses(ax, a.x, b.x), crosses(ay, a.y, b.y)];
-        let through_q = if crosses[0] {
-            let y = a.y + d.y * crossing(a.x, b.x);
-            !extend(y, y, &mut y_top, &mut y_bot)
-        } else {
-            !(ax > 0.0 || touch(a.x, b.x, a.y, b.y, &mut y_top, &mut y_bot))
-        } || if crosses[1] {
-            let x = a.x + d.x * crossing(a.y, b.y);
-            !extend(x, x, &mut x_right, &mut x_left)
-        } else {
-            !(ay > 0.0 || touch(a.y, b.y, a.x, b.x, &mut x_right, &mut x_left))
+        let meets = [meets(a.x, b.x), meets(a.y, b.y)];
+        let through_q = match meets[0] {
+            Meets::Apart => false,
+            Meets::Crosses => {
+                let y = a.y + d.y * crossing(a.x, b.x);
+                !extend(y, y, &mut y_top, &mut y_bot)
+            }
+            Meets::Maybe => !touch(a.x, b.x, a.y, b.y, &mut y_top, &mut y_bot),
+        } || match meets[1] {
+            Meets::Apart => false,
+            Meets::Crosses => {
+                let x = a.x + d.x * crossing(a.y, b.y);
+                !extend(x, x, &mut x_right, &mut x_left)
+            }
+            Meets::Maybe => !touch(a.y, b.y, a.x, b.x, &mut x_right, &mut x_left),
         };
+        let crosses = meets.map(|m| m == Meets::Crosses);
         if through_q {
             return None; // no rectangle of positive area has q on both sides of the segment
         }
@@ -286,15 +290,33 @@ fn crossing(u0: f64, u1: f64) -> f64 {
     u0 / (u0 - u1)
 }
 
-/// Whether a segment with end coordinates `u0`, `u1` (and `product = u0·u1`) has points strictly
-/// on both sides of `u = 0`. The product's sign decides whenever it is not zero (a negative
-/// product has nonzero factors of opposite signs, a positive one nonzero factors of one sign); a
-/// zero product (an end on the axis, or an underflow) falls back to the comparisons, and a NaN one
-/// (an infinite end times zero) never crosses. A positive product also tells that no end is on the
-/// axis, so [`touch`] has nothing to do.
+/// How a segment with end coordinates `u0`, `u1` meets the axis `u = 0`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Meets {
+    /// Both ends strictly on one side: the segment neither crosses nor touches the axis.
+    Apart,
+    /// Points strictly on both sides.
+    Crosses,
+    /// Neither of those (an end on the axis, an underflowing product, a NaN): [`touch`] decides.
+    Maybe,
+}
+
+/// Classifies a segment against the axis `u = 0` by the sign of `u0·u1`, which decides whenever it
+/// is not zero (a positive product has nonzero factors of one sign, a negative one of opposite
+/// signs); a zero product (an end on the axis, or an underflow) falls back to the comparisons, and
+/// a NaN one (an infinite end times zero, or a NaN end) never crosses.
 #[inline]
-fn crosses(product: f64, u0: f64, u1: f64) -> bool {
-    product < 0.0 || (product == 0.0 && ((u0 < 0.0 && u1 > 0.0) || (u0 > 0.0 && u1 < 0.0)))
+fn meets(u0: f64, u1: f64) -> Meets {
+    let product = u0 * u1;
+    if product > 0.0 {
+        Meets::Apart
+    } else if product < 0.0
+        || (product == 0.0 && ((u0 < 0.0 && u1 > 0.0) || (u0 > 0.0 && u1 < 0.0)))
+    {
+        Meets::Crosses
+    } else {
+        Meets::Maybe
+    }
 }
 
 /// Whether the rotated segment `a b` lies wholly beyond one side of the box
@@ -738,11 +760,11 @@ fn line_search(u: &Band, d: &Band, p: [f64; 2], r: [f64; 2], best: &mut Best) {
 mod tests {
     use super::*;
 
-    /// The product test classifies like the comparisons it replaces, and a positive product
-    /// means that no end is on the axis, on signed zeros, tiny (underflowing) and huge values,
-    /// infinities and NaN.
+    /// The product test classifies like the comparisons it replaces, and `Apart` only when no end
+    /// is on the axis (where [`touch`] has nothing to do), on signed zeros, tiny (underflowing) and
+    /// huge values, infinities and NaN.
     #[test]
-    fn crosses_agrees_with_the_comparisons() {
+    fn meets_agrees_with_the_comparisons() {
         let values = [
             0.0,
             -0.0,
@@ -760,10 +782,10 @@ mod tests {
         ];
         for u0 in values {
             for u1 in values {
-                let product = u0 * u1;
-                let expected = (u0 < 0.0 && u1 > 0.0) || (u0 > 0.0 && u1 < 0.0);
-                assert_eq!(crosses(product, u0, u1), expected, "{u0:e} {u1:e}");
-                if product > 0.0 {
+                let crosses = (u0 < 0.0 && u1 > 0.0) || (u0 > 0.0 && u1 < 0.0);
+                let m = meets(u0, u1);
+                assert_eq!(m == Meets::Crosses, crosses, "{u0:e} {u1:e}");
+                if m == Meets::Apart {
                     assert!(u0 != 0.0 && u1 != 0.0, "{u0:e} {u1:e}");
                 }
             }
