@@ -24,18 +24,24 @@ pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<RawMesh, MeshError> {
         .position(|b| !b.is_ascii_whitespace())
         .and_then(|start| bytes.get(start..start + 5))
         .is_some_and(|w| w.eq_ignore_ascii_case(b"solid"));
+    let truncated = |n: u32, size: u64| MeshError::Truncated {
+        path: path.to_path_buf(),
+        message: format!(
+            "the binary STL header announces {n} facets ({size} bytes), the file has {} bytes",
+            bytes.len()
+        ),
+    };
     match (announced, binary_size) {
         (Some(n), Some(size)) if size == bytes.len() as u64 => parse_binary(bytes, n, path),
+        // A `solid` header over binary data that is too short for its announced facets is a
+        // truncated binary file, not broken ASCII.
+        (Some(n), Some(size)) if starts_solid && size > bytes.len() as u64 && !is_text(bytes) => {
+            Err(truncated(n, size))
+        }
         _ if starts_solid => parse_ascii(bytes, path),
         (Some(n), Some(size)) => {
             if size > bytes.len() as u64 {
-                Err(MeshError::Truncated {
-                    path: path.to_path_buf(),
-                    message: format!(
-                        "the binary STL header announces {n} facets ({size} bytes), the file has {} bytes",
-                        bytes.len()
-                    ),
-                })
+                Err(truncated(n, size))
             } else {
                 parse_binary(bytes, n, path)
             }
@@ -48,6 +54,17 @@ pub(crate) fn parse(bytes: &[u8], path: &Path) -> Result<RawMesh, MeshError> {
             ),
         }),
     }
+}
+
+/// Whether the bytes after the 80-byte header (the first 512 of them) look like STL text: no
+/// control byte but whitespace (bytes above ASCII are allowed, for UTF-8 names). Binary data holds
+/// some: the facet count has a zero high byte below 2²⁴ facets, and so do most floats' encodings.
+fn is_text(bytes: &[u8]) -> bool {
+    bytes
+        .iter()
+        .skip(80)
+        .take(512)
+        .all(|&b| b >= 0x20 || b.is_ascii_whitespace())
 }
 
 /// Reads `n` facets; the caller checked that the file holds them.
@@ -206,6 +223,14 @@ mod tests {
         assert!(matches!(error, MeshError::Truncated { .. }), "{error:?}");
         let error = read("t.stl", &bytes[..40]).unwrap_err();
         assert!(matches!(error, MeshError::Truncated { .. }), "{error:?}");
+        // Many binary writers begin the header with `solid`: truncated, such a file is still
+        // reported as a truncated binary STL, not as malformed ASCII.
+        let solid = binary(b"solid part", &TWO);
+        let error = read("t.stl", &solid[..solid.len() - 30]).unwrap_err();
+        assert!(
+            matches!(&error, MeshError::Truncated { message, .. } if message.contains("announces 2 facets")),
+            "{error:?}"
+        );
         let mut nan = bytes.clone();
         nan[84 + 50 + 12 + 4..84 + 50 + 12 + 8].copy_from_slice(&f32::NAN.to_le_bytes());
         let error = read("t.stl", &nan).unwrap_err();
