@@ -2,8 +2,9 @@
 //!
 //! A file is binary when `84 + 50·n` equals its size, `n` being the little-endian facet count at byte
 //! 80, even if it begins with `solid` (many binary writers put that in the header). Otherwise a file
-//! beginning with `solid` is ASCII, and any other is binary (trailing bytes after the announced facets
-//! are ignored). ASCII keywords are matched case-insensitively; a loop of more than three vertices is
+//! beginning with `solid` is ASCII — unless it is shorter than its announced facets and control bytes
+//! follow the header, which makes it a truncated binary file — and any other is binary (trailing bytes
+//! after the announced facets are ignored). ASCII keywords are matched case-insensitively; a loop of more than three vertices is
 //! fan-triangulated. Normals and attribute bytes are ignored.
 
 use std::path::Path;
