@@ -368,7 +368,7 @@ fn read_ascii(
             let mut xyz = [0.0; 3];
             let mut item_line = tokens.line;
             for property in &element.properties {
-                let mut next = |what: &str| {
+                let mut next = |what: &dyn std::fmt::Display| {
                     tokens.next().ok_or_else(|| MeshError::Truncated {
                         path: path.to_path_buf(),
                         message: format!(
@@ -379,7 +379,7 @@ fn read_ascii(
                 };
                 match property.kind {
                     Kind::Scalar(_) => {
-                        let (token, line) = next("a value")?;
+                        let (token, line) = next(&"a value")?;
                         item_line = line;
                         if let Role::Coordinate(axis) = property.role {
                             xyz[axis] = text::parse_f64(token).ok_or_else(|| MeshError::Parse {
@@ -393,7 +393,7 @@ fn read_ascii(
                         }
                     }
                     Kind::List { .. } => {
-                        let (token, line) = next("a list count")?;
+                        let (token, line) = next(&"a list count")?;
                         item_line = line;
                         let count = text::parse_usize(token).ok_or_else(|| MeshError::Parse {
                             path: path.to_path_buf(),
@@ -403,8 +403,9 @@ fn read_ascii(
                                 text::show(token)
                             ),
                         })?;
-                        for _ in 0..count {
-                            let (token, line) = next("a list item")?;
+                        for i in 0..count {
+                            let (token, line) =
+                                next(&format_args!("item {} of a list of {count}", i + 1))?;
                             if property.role == Role::Indices {
                                 let index =
                                     text::parse_i64(token).ok_or_else(|| MeshError::Parse {
@@ -682,6 +683,19 @@ mod tests {
         )
         .unwrap_err();
         assert!(matches!(error, MeshError::Truncated { .. }), "{error:?}");
+        // A list count beyond the data: the message says which item of how long a list is missing.
+        let error = read(
+            "t.ply",
+            "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n\
+             property float z\nelement face 1\nproperty list uint int vertex_indices\n\
+             end_header\n0 0 0\n1 0 0\n0 1 0\n4000000000 0 1 2\n",
+        )
+        .unwrap_err();
+        assert!(
+            matches!(&error, MeshError::Truncated { message, .. }
+                if message.contains("face 0 (item 4 of a list of 4000000000)")),
+            "{error:?}"
+        );
     }
 
     #[test]
